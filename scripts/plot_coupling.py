@@ -2,9 +2,11 @@
 """Figures of the dem mode (docs/coupling.md): settling velocity against the Dallavalle law,
 and the bed profile of the backfill case at its first and last snapshot.
 
-usage: scripts/plot_coupling.py SETTLING_OUT BACKFILL_OUT FIGURE_DIR
+usage: scripts/plot_coupling.py SETTLING_OUT BACKFILL_OUT FIGURE_DIR [RELEASE_OUT...]
   SETTLING_OUT, BACKFILL_OUT: output directories of `scour run` on cases/settling_grain.toml
   and cases/backfill.toml.
+  RELEASE_OUT: output directories of the backfill case with its release shifted (the long
+  test's runs); their final bed profiles are drawn thin, with the criterion's limit.
 """
 import csv
 import os
@@ -47,18 +49,29 @@ plt.legend(loc="lower right", fontsize=8)
 plt.tight_layout()
 plt.savefig(os.path.join(figdir, "settling_grain.png"), dpi=120)
 
-bed = {}
-with open(os.path.join(backfill, "bed.csv")) as f:
-    for r in csv.DictReader(f):
-        bed.setdefault(float(r["time"]), []).append((float(r["x"]), float(r["z_bed"])))
+def profiles(out):
+    bed = {}
+    with open(os.path.join(out, "bed.csv")) as f:
+        for r in csv.DictReader(f):
+            bed.setdefault(float(r["time"]), []).append((float(r["x"]), float(r["z_bed"])))
+    return bed
+
+
+bed = profiles(backfill)
 times = sorted(bed)
 plt.figure(figsize=(6, 3.5))
+for extra in sys.argv[4:]:
+    b = profiles(extra)
+    xs, zs = zip(*sorted(b[max(b)]))
+    plt.step(xs, zs, where="mid", color="0.6", lw=0.8,
+             label="t = %.2f s, shifted releases" % max(b) if extra == sys.argv[4] else None)
 for t in (times[0], times[-1]):
     xs, zs = zip(*sorted(bed[t]))
     plt.step(xs, zs, where="mid", label="t = %.2f s" % t)
 plt.axhline(0.05, color="k", ls=":", label="reference (level bed)")
+plt.axhline(0.035, color="r", ls="--", lw=0.8, label="half the hole's depth (criterion)")
 plt.xlabel("x (m)")
 plt.ylabel("bed surface z_b (m)")
-plt.legend(fontsize=8)
+plt.legend(fontsize=7, loc="lower left")
 plt.tight_layout()
 plt.savefig(os.path.join(figdir, "backfill_bed.png"), dpi=120)

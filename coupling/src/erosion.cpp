@@ -222,11 +222,24 @@ int ErosionModel::resettle(fluid::Particles<2>& p, std::size_t i, const fluid::N
     }
     return n;
   };
+  // A surface particle with water closer than 1.5 spacings is still exposed, however many
+  // fixed particles surround it: water caught in a pocket between a resettled grain and the
+  // bed lies against it. Made a dummy, it would hold no pressure, nothing would keep that
+  // water out of the bed, and it would drift into the lattice until the PND limit stopped
+  // the run (seen in backfill: 5.09 n0, the water 0.07 l0 from an inner particle).
+  auto touches_water = [&](std::size_t j) {
+    for (int k : list.of(j)) {
+      const auto kk = static_cast<std::size_t>(k);
+      if (p.kind[kk] == fluid::Kind::Water && (p.position[kk] - p.position[j]).squaredNorm() < 2.25 * l0_ * l0_) return true;
+    }
+    return false;
+  };
   int covered = 0;
   for (int j : list.of(i)) {
     const auto jj = static_cast<std::size_t>(j);
     if (p.kind[jj] != fluid::Kind::WallSurface || !(p.flags[jj] & fluid::flag::movable_bed)) continue;
     if ((p.position[jj] - p.position[i]).norm() >= re) continue;
+    if (touches_water(jj)) continue;  // still exposed: water lies against it
     if (fixed_pnd(jj) >= cover_ratio * n0) {
       p.kind[jj] = fluid::Kind::Dummy;
       ++covered;

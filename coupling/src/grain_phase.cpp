@@ -229,7 +229,12 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
             water_walls_.push_back({water_slot_[jj], q});
         }
       }
-      close_.push_back({static_cast<int>(k), water_slot_[jj]});
+      // The spring stores no more than the design overlap beyond the present distance: an
+      // overlap it did not build up itself (the fluid step or an earlier step without contact
+      // brought the water in) is resolved by at most contact.max_overlap per step, not
+      // released at once as elastic energy nobody put in.
+      const double d0 = (p.position[jj] - p.position[i]).norm();
+      close_.push_back({static_cast<int>(k), water_slot_[jj], std::min(dc, d0 + gp_.max_overlap * l0_)});
     }
   }
   const double kw = dem_.contact().stiffness;
@@ -248,10 +253,10 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
       auto& w = contact_water_[static_cast<std::size_t>(c.slot)];
       const V2 r = g.position[k] - (p.position[static_cast<std::size_t>(w.water)] + w.shift);
       const double dist = r.norm();
-      if (dist >= dc || dist == 0.0) continue;
+      if (dist >= c.rest || dist == 0.0) continue;
       const V2 nrm = r / dist;
       const double vn = (g.velocity[k] - w.velocity).dot(nrm);
-      const V2 f = std::max(0.0, kw * (dc - dist) - cw * vn) * nrm;
+      const V2 f = std::max(0.0, kw * (c.rest - dist) - cw * vn) * nrm;
       load_[k] += f;
       w.force -= f;  // on the water particle
       w.from_grains -= h * f;
@@ -439,10 +444,12 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
 // In reality the settling grain displaces that water upwards through the pores. Here the
 // two exchange places: the grain moves down into the water's place (pushed out of overlap
 // with the solids there, or as far down as it fits where the pore is narrower than a
-// grain), the water goes up into the grain's old place. Each keeps its own velocity, so
-// momentum is unchanged exactly, and counts and volumes are unchanged; the potential energy
-// the heavier grain releases is dissipated, as the pore flow would dissipate it. A grain
-// that would land closer than the contact distance to other water is not moved.
+// grain), the water goes up into the grain's old place (or on to the contact distance above
+// the grain's new place, where the grain went down less than that). Each keeps its own
+// velocity, so momentum is unchanged exactly, and counts and volumes are unchanged; the
+// potential energy the heavier grain releases is dissipated, as the pore flow would dissipate
+// it. A grain that would land closer than the contact distance to other water, or leave the
+// water closer than that to any particle, is not moved.
 void GrainPhase::drain(fluid::Particles<2>& p, const fluid::NeighbourList& list, GrainReport& rep) {
   auto& g = dem_.grains();
   const double re = fc_.re_pnd * l0_, re2 = re * re, floor = fluid::kMinDistanceRatio * l0_;
@@ -488,7 +495,7 @@ void GrainPhase::drain(fluid::Particles<2>& p, const fluid::NeighbourList& list,
       if (carried) cand_.push_back({r.y() / std::sqrt(r2), j});
     }
     std::sort(cand_.begin(), cand_.end(), [](const auto& u, const auto& v) { return u.first > v.first; });
-    V2 x = xi;
+    V2 x = xi, xw = xi;  // the grain's and the water's new places
     bool fits = false;
     std::size_t w = 0;
     for (const auto& cw : cand_) {
@@ -528,10 +535,26 @@ void GrainPhase::drain(fluid::Particles<2>& p, const fluid::NeighbourList& list,
         if (qq == w || p.kind[qq] != fluid::Kind::Water) continue;
         if ((x - p.position[qq]).squaredNorm() < dc2) fits = false;
       }
+      // The water goes up to the grain's old place, or, where the grain went down less than
+      // the contact distance, further along the same line to the contact distance above the
+      // grain's new place, and only where no other particle is closer than that: a water
+      // particle put right on top of the grain (0.3 l0 from it, seen) made the next pressure
+      // solve throw it out at 30 m/s and the run blow up.
+      if (fits) {
+        const V2 up = xi - x;
+        const double r = up.norm();
+        fits = r > 1e-3 * d;
+        if (fits) xw = x + std::max(r, kWaterContact * d) * (up / r);
+        for (int q : list.of(i)) {
+          const auto qq = static_cast<std::size_t>(q);
+          if (!fits) break;
+          if (qq != i && qq != w && (xw - p.position[qq]).squaredNorm() < dc2) fits = false;
+        }
+      }
       if (fits) break;
     }
     if (!fits) continue;
-    p.position[w] = xi;
+    p.position[w] = xw;
     p.position[i] = x;
     g.position[k] = x;
     swapped_[i] = swapped_[w] = 1;

@@ -1,11 +1,10 @@
 // The backfill criterion of issue 6 (label long, not in CI): grains released over a pre-dug
 // hole in still water refill it — final scour depth <= half the initial one, the deposit no
-// steeper than the angle of repose (measured on the bed profile), counts conserved. The run
-// itself is CI-sized (about 8 s on one thread), but the depth criterion is not met robustly:
-// every grain rejoins the bed, yet the deepest 1-l0 column of a 2-3 layer deposit decides it,
-// and over six releases shifted by fractions of a spacing it ranges 0.010-0.030 m around the
-// 0.015 m limit (the case itself: 0.0155 m; docs/coupling.md §6-7). Kept here as the measure
-// of that gap rather than in the CI suite.
+// steeper than the angle of repose (measured on the bed profile), counts conserved — and
+// not by the luck of one release: the case and five copies of it with the release shifted
+// by fractions of a spacing (a grain is d = l0 = a tenth of the hole, so one grain more or
+// less in a column decides the depth), each of which must meet it. About 20 s per release on
+// one thread (docs/coupling.md §6).
 #include "../support/run_scour.hpp"
 
 #include <gtest/gtest.h>
@@ -16,6 +15,7 @@
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -59,29 +59,74 @@ double steepest_slope_deg(const std::vector<std::pair<double, double>>& p, doubl
   }
   return worst;
 }
+
+// cases/backfill.toml with its [[sediment_box]] corners moved by (dx, dz).
+fs::path shifted_case(const fs::path& dir, double dx, double dz) {
+  std::ifstream in(case_file("backfill.toml"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const auto box = text.find("[[sediment_box]]");
+  const auto next = text.find("\n[", box + 1);
+  std::string block = text.substr(box, next - box);
+  const std::regex corner(R"((min|max) = \[([-0-9.e]+), ([-0-9.e]+)\])");
+  std::string out;
+  auto it = std::sregex_iterator(block.begin(), block.end(), corner);
+  std::size_t last = 0;
+  int corners = 0;
+  for (; it != std::sregex_iterator(); ++it, ++corners) {
+    const std::smatch& m = *it;
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%s = [%.6g, %.6g]", m[1].str().c_str(), std::stod(m[2]) + dx, std::stod(m[3]) + dz);
+    out += block.substr(last, static_cast<std::size_t>(m.position(0)) - last) + buf;
+    last = static_cast<std::size_t>(m.position(0) + m.length(0));
+  }
+  EXPECT_EQ(corners, 2) << "the case's sediment_box must have min and max";
+  out += block.substr(last);
+  fs::create_directories(dir);
+  const fs::path file = dir / "backfill.toml";
+  std::ofstream(file) << text.substr(0, box) << out << text.substr(next);
+  return file;
+}
 }  // namespace
 
-TEST(validation_coupling_long, backfill_refills_the_hole_to_half_its_depth) {
+TEST(validation_coupling_long, backfill_refills_the_hole_to_half_its_depth_in_every_release) {
   // DEM sand of these contact parameters (μ = 0.5, μ_r = 0.5): 31.8° ± 3° (docs/dem.md §7.1).
   constexpr double kReposeDeg = 35.0;
-  const auto out = scratch("backfill_criterion");
-  const Result r = run_scour("run " + case_file("backfill.toml").string() + " --quiet --threads 1 --out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
-  const Series s = read_series(out / "series.csv");
-  const auto& bed = s["n_bed"];
-  const auto& sed = s["n_sediment"];
-  for (std::size_t i = 0; i < s.rows(); ++i)
-    ASSERT_EQ(bed[i] + sed[i] + s["n_removed"][i], bed[0] + sed[0]) << "particles lost at t = " << s["time"][i];
-  ASSERT_EQ(s["n_water"].back(), s["n_water"].front());
-  const double d0 = s["scour_depth_max"].front(), d1 = s["scour_depth_max"].back();
-  const auto profile = last_profile(out / "bed.csv");
-  ASSERT_FALSE(profile.empty());
-  // the hole is 0.1 <= x <= 0.2; its deposit may spill two columns beyond each rim
-  const double slope = steepest_slope_deg(profile, 0.08, 0.22, 5);
-  std::printf("backfill: %g grains resettled, %g still moving; scour depth %.5f -> %.5f m; steepest deposit slope "
-              "%.1f deg (5-column fit)\n",
-              s["n_resettled"].back(), sed.back(), d0, d1, slope);
-  EXPECT_NEAR(d0, 0.03, 1e-9);
-  EXPECT_LE(d1, 0.5 * d0) << "the hole is not refilled to half its depth";
-  EXPECT_LE(slope, kReposeDeg) << "deposit steeper than the angle of repose";
+  // The case, then its release shifted by fractions of a spacing (never by half a spacing:
+  // a grain then starts 0.5 l0 from two water particles and the first step blows up).
+  const std::vector<std::pair<double, double>> shifts{{0.0, 0.0},       {0.0015, 0.0},    {0.003, 0.0},
+                                                      {-0.001, 0.001}, {-0.0025, 0.002}, {-0.004, 0.0015}};
+  int passed = 0;
+  for (std::size_t k = 0; k < shifts.size(); ++k) {
+    const auto [dx, dz] = shifts[k];
+    char tag[64];
+    std::snprintf(tag, sizeof tag, "release shifted by (%+.4f, %+.4f) m", dx, dz);
+    SCOPED_TRACE(tag);
+    const auto dir = scratch("backfill_release_" + std::to_string(k));
+    const fs::path file = shifted_case(dir, dx, dz);
+    const fs::path out = dir / "out";
+    const Result r = run_scour("run " + file.string() + " --quiet --threads 1 --out " + out.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    const Series s = read_series(out / "series.csv");
+    const auto& bed = s["n_bed"];
+    const auto& sed = s["n_sediment"];
+    for (std::size_t i = 0; i < s.rows(); ++i)
+      ASSERT_EQ(bed[i] + sed[i] + s["n_removed"][i], bed[0] + sed[0]) << "particles lost at t = " << s["time"][i];
+    ASSERT_EQ(s["n_water"].back(), s["n_water"].front());
+    const double d0 = s["scour_depth_max"].front(), d1 = s["scour_depth_max"].back();
+    const auto profile = last_profile(out / "bed.csv");
+    ASSERT_FALSE(profile.empty());
+    // the hole is 0.1 <= x <= 0.2; its deposit may spill two columns beyond each rim
+    const double slope = steepest_slope_deg(profile, 0.08, 0.22, 5);
+    const bool ok = d1 <= 0.5 * d0 && slope <= kReposeDeg;
+    passed += ok;
+    std::printf("%s: %g grains resettled, %g still moving; scour depth %.5f -> %.5f m; steepest deposit slope "
+                "%.1f deg (5-column fit): %s\n",
+                tag, s["n_resettled"].back(), sed.back(), d0, d1, slope, ok ? "meets the criterion" : "FAILS");
+    EXPECT_NEAR(d0, 0.03, 1e-9);
+    EXPECT_LE(d1, 0.5 * d0) << "the hole is not refilled to half its depth";
+    EXPECT_LE(slope, kReposeDeg) << "deposit steeper than the angle of repose";
+  }
+  std::printf("%d of %zu releases meet the backfill criterion\n", passed, shifts.size());
 }

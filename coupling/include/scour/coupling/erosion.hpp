@@ -93,7 +93,8 @@ class ErosionModel {
   // there with an empty averaging window, and the bed surface particles within r_e of it
   // that are no longer exposed become inner particles (Dummy): a surface particle is covered
   // when the PND of the fixed particles around it reaches cover_ratio n0 (the inner rows of
-  // the initial lattice have 0.99 n0, its top row 0.68 n0). `list` is a neighbour list of p
+  // the initial lattice have 0.99 n0, its top row 0.68 n0) and no water particle is closer
+  // to it than one spacing. `list` is a neighbour list of p
   // (cutoff >= 2.1 l0). Returns the number of particles covered.
   int resettle(fluid::Particles<2>& p, std::size_t i, const fluid::NeighbourList& list, double re_pnd,
                double n0, double cover_ratio);

@@ -123,6 +123,7 @@ class GrainPhase {
   std::vector<std::uint8_t> swapped_;  // fluid index -> took part in a pore-water exchange this step
   struct WaterContact {
     int grain, slot;  // DEM index of the grain, index into contact_water_
+    double rest;      // distance below which the contact pushes (<= kWaterContact l0)
   };
   struct ContactWater {   // a water particle in reach of a grain-water contact this step
     int water;            // index in the fluid store
