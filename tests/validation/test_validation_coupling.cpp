@@ -1,5 +1,7 @@
 // dem mode (docs/coupling.md) at CI length: terminal settling of one grain against the drag
-// law, the two-way momentum exchange, and the same erodible case in both sediment modes.
+// law, the two-way momentum exchange, and the same erodible case in both sediment modes (with
+// the backfill criterion on the dem run).
+#include "../support/bed_profile.hpp"
 #include "../support/run_scour.hpp"
 
 #include "scour/coupling/grain_forces.hpp"
@@ -86,8 +88,10 @@ TEST(validation_coupling, pickup_never_grows_the_bed_dem_does) {
   // The same erodible case (backfill: a movable bed, erosion on, grains released above a
   // hole) in both modes. Counts: bed + sediment constant in both.
   std::map<std::string, Series> runs;
+  fs::path dem_out;
   for (const std::string mode : {"pickup", "dem"}) {
     const auto out = scratch("backfill_" + mode);
+    if (mode == "dem") dem_out = out;
     const Result r = run_scour("run " + case_file("backfill.toml").string() + " --quiet --set sediment.mode=" + mode +
                                " --out " + out.string());
     ASSERT_EQ(r.code, 0) << mode << ": " << r.output;
@@ -106,6 +110,11 @@ TEST(validation_coupling, pickup_never_grows_the_bed_dem_does) {
   for (std::size_t i = 1; i < dm.rows(); ++i) grown = std::max(grown, dm["n_bed"][i] - dm["n_bed"][i - 1]);
   EXPECT_GT(grown, 0.0) << "dem: no grain rejoined the bed";
   EXPECT_GT(dm["n_resettled"].back(), 0.0);
+  // The backfill criterion of issue 6 on the case itself (the long test adds shifted releases):
+  // the hole refilled to at most half its depth, the deposit no steeper than the repose angle
+  // of this DEM sand (31.8 ± 3°, docs/dem.md §7.1), over the hole and two columns beyond it.
+  EXPECT_LE(dm["scour_depth_max"].back(), 0.5 * dm["scour_depth_max"].front()) << "dem: the hole is not refilled to half";
+  EXPECT_LE(steepest_slope_deg(last_profile(dem_out / "bed.csv"), 0.08, 0.22, 5), 35.0) << "dem: deposit too steep";
   std::printf("dem: %g grains resettled; scour depth %.4f -> %.4f m; pickup: %.4f -> %.4f m\n", dm["n_resettled"].back(),
               dm["scour_depth_max"].front(), dm["scour_depth_max"].back(), pk["scour_depth_max"].front(),
               pk["scour_depth_max"].back());

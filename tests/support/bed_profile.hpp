@@ -1,0 +1,57 @@
+// Bed-profile measures shared by the backfill tests (docs/coupling.md section 6): the final
+// profile of a run's bed.csv and the steepest slope of a least-squares line through a few
+// consecutive columns of it.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace scour::testing {
+
+// Final bed profile (x, z_bed) of bed.csv: the rows of its last time.
+inline std::vector<std::pair<double, double>> last_profile(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);  // header time,x,z_bed
+  std::map<double, std::vector<std::pair<double, double>>> by_time;
+  while (std::getline(in, line)) {
+    std::istringstream s(line);
+    double t, x, z;
+    char c;
+    if (s >> t >> c >> x >> c >> z) by_time[t].emplace_back(x, z);
+  }
+  auto p = by_time.empty() ? std::vector<std::pair<double, double>>{} : by_time.rbegin()->second;
+  std::sort(p.begin(), p.end());
+  return p;
+}
+
+// Steepest slope (degrees) of the least-squares line through `w` consecutive columns of the
+// profile, over the windows whose columns all lie in [lo, hi]. One column of width l0 is the
+// profile's resolution (a one-grain step between neighbours reads 45°), so the slope is that
+// of a fit over several grains, as the heap's flanks are fitted (docs/dem.md §7).
+inline double steepest_slope_deg(const std::vector<std::pair<double, double>>& p, double lo, double hi, std::size_t w) {
+  double worst = 0;
+  for (std::size_t a = 0; a + w <= p.size(); ++a) {
+    if (p[a].first < lo || p[a + w - 1].first > hi) continue;
+    double mx = 0, mz = 0;
+    for (std::size_t k = a; k < a + w; ++k) mx += p[k].first, mz += p[k].second;
+    mx /= static_cast<double>(w), mz /= static_cast<double>(w);
+    double sxz = 0, sxx = 0;
+    for (std::size_t k = a; k < a + w; ++k) {
+      sxz += (p[k].first - mx) * (p[k].second - mz);
+      sxx += (p[k].first - mx) * (p[k].first - mx);
+    }
+    worst = std::max(worst, std::atan(std::abs(sxz / sxx)) * 180.0 / std::numbers::pi);
+  }
+  return worst;
+}
+
+}  // namespace scour::testing
