@@ -103,7 +103,17 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
     int w = list_.offset[i];
     for_each_candidate(i, [&](int j) { list_.index[w++] = j; });
     // Sorted rows: the PPE matrix then needs no per-row sort, and memory is walked forward.
-    std::sort(list_.index.begin() + list_.offset[i], list_.index.begin() + w);
+    // Insertion sort: the store is kept in cell order (cell_order), and the cells are scanned
+    // in increasing index, so a row comes out nearly sorted and this is about one pass
+    // (std::sort took 2.7 % of a 5 mm dam-break run in perf).
+    int* const row = list_.index.data() + list_.offset[i];
+    const int len = w - list_.offset[i];
+    for (int a = 1; a < len; ++a) {
+      const int v = row[a];
+      int b = a;
+      for (; b > 0 && row[b - 1] > v; --b) row[b] = row[b - 1];
+      row[b] = v;
+    }
   }
 }
 

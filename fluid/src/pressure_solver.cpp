@@ -67,6 +67,7 @@ class JacobiCg final : public PressureSolver {
     const Eigen::Index chunks = (n + kChunk - 1) / kChunk;
     part_a_.resize(static_cast<std::size_t>(chunks));
     part_b_.resize(static_cast<std::size_t>(chunks));
+    part_c_.resize(static_cast<std::size_t>(chunks));
     // Sums of the per-chunk partials, in chunk order.
     auto total = [](const std::vector<double>& part) {
       double s = 0;
@@ -76,70 +77,104 @@ class JacobiCg final : public PressureSolver {
     const int* outer = A.outerIndexPtr();
     const int* inner = A.innerIndexPtr();
     const double* val = A.valuePtr();
+    // Two interleaved partial sums: one sum's chain of dependent additions made the row's
+    // ~29 products latency-bound (perf: the add of the previous product waited every step).
     auto row_dot = [&](Eigen::Index i, const auto& v) {
-      double acc = 0;
-      for (int k = outer[i]; k < outer[i + 1]; ++k) acc += val[k] * v[inner[k]];
-      return acc;
-    };
-    // Small systems run on one thread: a fork/join costs more than the work.
-    const bool par = n > 4000;
-#pragma omp parallel for schedule(static) if (par)
-    for (Eigen::Index c = 0; c < chunks; ++c) {
-      double bb = 0, rz = 0;
-      for (Eigen::Index i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
-        double d = 0;
-        for (int k = outer[i]; k < outer[i + 1]; ++k)
-          if (inner[k] == i) d = val[k];
-        dinv_[i] = d != 0 ? 1.0 / d : 1.0;
-        r_[i] = b[i] - row_dot(i, x);
-        z_[i] = dinv_[i] * r_[i];
-        p_[i] = z_[i];
-        bb += b[i] * b[i];
-        rz += r_[i] * z_[i];
+      double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+      int k = outer[i];
+      const int end = outer[i + 1];
+      for (; k + 3 < end; k += 4) {
+        a0 += val[k] * v[inner[k]];
+        a1 += val[k + 1] * v[inner[k + 1]];
+        a2 += val[k + 2] * v[inner[k + 2]];
+        a3 += val[k + 3] * v[inner[k + 3]];
       }
-      part_a_[c] = bb;
-      part_b_[c] = rz;
+      for (; k < end; ++k) a0 += val[k] * v[inner[k]];
+      return (a0 + a1) + (a2 + a3);
+    };
+    // One OpenMP team for the whole solve (not one per loop): an iteration costs three
+    // barriers, not three fork/joins. Each thread sums the chunk partials itself, in chunk
+    // order, so every thread holds the same alpha, beta and residual, bit for bit. Systems of
+    // fewer than two chunks run on one thread: nothing to share.
+    const bool par = chunks >= 2;
+    double bb = 0, rr = 0, rr0 = 0, tol2 = 0;
+    int it = 0;
+#pragma omp parallel if (par)
+    {
+#pragma omp for schedule(static)
+      for (Eigen::Index c = 0; c < chunks; ++c) {
+        double bb_c = 0, rz_c = 0;
+        for (Eigen::Index i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+          double d = 0;
+          for (int k = outer[i]; k < outer[i + 1]; ++k)
+            if (inner[k] == i) d = val[k];
+          dinv_[i] = d != 0 ? 1.0 / d : 1.0;
+          r_[i] = b[i] - row_dot(i, x);
+          z_[i] = dinv_[i] * r_[i];
+          p_[i] = z_[i];
+          bb_c += b[i] * b[i];
+          rz_c += r_[i] * z_[i];
+        }
+        part_a_[c] = bb_c;
+        part_b_[c] = rz_c;
+      }  // implicit barrier
+#pragma omp single
+      rr0 = Eigen::Map<const Eigen::VectorXd>(r_.data(), n).squaredNorm();  // (implicit barrier)
+      // Every thread reads the same partials and gets the same numbers (private copies).
+      double my_rz = total(part_b_), my_rr = rr0;
+      const double my_bb = total(part_a_);
+      const double my_tol2 = tol_ * tol_ * my_bb;
+      int my_it = 0;
+      while (my_bb != 0 && my_rr > my_tol2 && my_it < max_it_) {
+#pragma omp barrier
+        // (all threads have read part_* of the previous pass before it is overwritten)
+#pragma omp for schedule(static)
+        for (Eigen::Index c = 0; c < chunks; ++c) {
+          double pq = 0;
+          for (Eigen::Index i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+            q_[i] = row_dot(i, p_);
+            pq += p_[i] * q_[i];
+          }
+          part_a_[c] = pq;
+        }  // implicit barrier
+        const double alpha = my_rz / total(part_a_);
+        double rz_new = 0, rr_new = 0;
+#pragma omp for schedule(static)
+        for (Eigen::Index c = 0; c < chunks; ++c) {
+          double rz_c = 0, rr_c = 0;
+          for (Eigen::Index i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+            x[i] += alpha * p_[i];
+            r_[i] -= alpha * q_[i];
+            z_[i] = dinv_[i] * r_[i];
+            rz_c += r_[i] * z_[i];
+            rr_c += r_[i] * r_[i];
+          }
+          part_b_[c] = rz_c;
+          part_c_[c] = rr_c;
+        }  // implicit barrier
+        rz_new = total(part_b_);
+        rr_new = total(part_c_);
+        const double beta = rz_new / my_rz;
+        my_rz = rz_new;
+        my_rr = rr_new;
+        // Same static schedule over chunks as the loops above: a thread updates p on the rows
+        // whose z it wrote, and the barrier at the top of the next pass orders it before q = A p.
+#pragma omp for schedule(static) nowait
+        for (Eigen::Index c = 0; c < chunks; ++c)
+          for (Eigen::Index i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) p_[i] = z_[i] + beta * p_[i];
+        ++my_it;
+      }
+#pragma omp single
+      {
+        bb = my_bb;
+        rr = my_rr;
+        tol2 = my_tol2;
+        it = my_it;
+      }
     }
-    const double bb = total(part_a_);
-    double rz = total(part_b_);
     if (bb == 0) {
       x.setZero();
       return s;
-    }
-    const double tol2 = tol_ * tol_ * bb;
-    double rr = Eigen::Map<const Eigen::VectorXd>(r_.data(), n).squaredNorm();
-    int it = 0;
-    while (rr > tol2 && it < max_it_) {
-#pragma omp parallel for schedule(static) if (par)
-      for (Eigen::Index c = 0; c < chunks; ++c) {
-        double pq = 0;
-        for (Eigen::Index i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
-          q_[i] = row_dot(i, p_);
-          pq += p_[i] * q_[i];
-        }
-        part_a_[c] = pq;
-      }
-      const double alpha = rz / total(part_a_);
-#pragma omp parallel for schedule(static) if (par)
-      for (Eigen::Index c = 0; c < chunks; ++c) {
-        double rz_new = 0, rr_c = 0;
-        for (Eigen::Index i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
-          x[i] += alpha * p_[i];
-          r_[i] -= alpha * q_[i];
-          z_[i] = dinv_[i] * r_[i];
-          rz_new += r_[i] * z_[i];
-          rr_c += r_[i] * r_[i];
-        }
-        part_a_[c] = rz_new;
-        part_b_[c] = rr_c;
-      }
-      const double rz_new = total(part_a_);
-      rr = total(part_b_);
-      const double beta = rz_new / rz;
-      rz = rz_new;
-#pragma omp parallel for schedule(static) if (par)
-      for (Eigen::Index i = 0; i < n; ++i) p_[i] = z_[i] + beta * p_[i];
-      ++it;
     }
     s.iterations = it;
     s.residual = std::sqrt(rr / bb);
@@ -152,7 +187,7 @@ class JacobiCg final : public PressureSolver {
   double tol_;
   int max_it_;
   std::vector<double> r_, z_, p_, q_, dinv_;
-  std::vector<double> part_a_, part_b_;  // per-chunk partial sums
+  std::vector<double> part_a_, part_b_, part_c_;  // per-chunk partial sums
 };
 
 class CholmodSolver final : public PressureSolver {
