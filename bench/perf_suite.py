@@ -3,6 +3,7 @@
 
     /usr/bin/python3 bench/perf_suite.py [--quick] [--only phases,scaling,solvers,skips,output]
                                          [--threads-list 1,2] [--csv-dir DIR] [--list] [--no-plot]
+                                         [--scaling-l0 0.005,0.0025,...]
 
 Every run is a child `scour run CASE --quiet --out out/perf/NAME --threads N --set ...`
 (SCOUR_EXE=path picks the executable, default <repo>/build/app/scour). Its summary.json
@@ -255,6 +256,8 @@ def dam_break_job(section, l0, solver, end, threads):
 
 def scaling_jobs(a, threads):
     l0s = SCALING_L0[:2] if a.quick else SCALING_L0
+    if a.scaling_l0:
+        l0s = a.scaling_l0
     end = "0.005" if a.quick else "0.03"
     return [dam_break_job("scaling", l0, solver, end, t)
             for l0 in l0s for solver in ("cg-jacobi", "cg-amg") for t in threads]
@@ -390,7 +393,15 @@ def main():
                                                   "out/perf/quick with --quick)")
     ap.add_argument("--list", action="store_true", help="print the runs and exit")
     ap.add_argument("--no-plot", action="store_true", help="don't run scripts/plot_perf.py at the end")
+    ap.add_argument("--scaling-l0", default="", help="spacings (m) of the scaling section, e.g. 0.005,0.0025 "
+                                                     "(default " + ",".join(f"{l:g}" for l in SCALING_L0) + ")")
     a = ap.parse_args()
+    try:
+        a.scaling_l0 = [float(v) for v in a.scaling_l0.split(",") if v]
+    except ValueError:
+        ap.error("--scaling-l0 takes spacings in metres, e.g. 0.005,0.0025")
+    if any(not (v > 0) for v in a.scaling_l0):
+        ap.error("--scaling-l0: spacings must be positive")
     only = [s for s in a.only.split(",") if s] or SECTIONS
     bad = [s for s in only if s not in SECTIONS]
     if bad:

@@ -11,19 +11,33 @@ namespace {
 // so that threads sweeping disjoint row ranges never read each other's writes (hybrid
 // Gauss-Seidel: Gauss-Seidel within a range, Jacobi between ranges; deterministic for a given
 // thread count, and with one range it is plain Gauss-Seidel).
+template <bool kRanged>
 inline void gs_range(int lo, int hi, const std::vector<int>& outer, const std::vector<int>& inner,
-                     const std::vector<double>& val, const std::vector<double>& dinv,
-                     const std::vector<double>& b, const double* frozen, std::vector<double>& x, bool forward) {
+                     const std::vector<double>& val, const std::vector<double>& diag,
+                     const std::vector<double>& dinv, const std::vector<double>& b, const double* frozen,
+                     std::vector<double>& x, bool forward) {
+  // x_i <- (b_i - sum_j a_ij x_j + a_ii x_i) / a_ii: the row's sum runs over every entry, the
+  // diagonal's included, in two interleaved partial sums (one sum's chain of dependent
+  // additions made the sweep latency-bound: 38 % of a seawall run in perf), and the
+  // diagonal's term is added back. The sweep is a preconditioner; the round-off this moves is
+  // the outer CG's to correct.
+  const double* xv = x.data();
+  auto value = [&](int j) {
+    if constexpr (kRanged) return (j >= lo && j < hi) ? xv[j] : frozen[j];
+    else return xv[j];
+  };
   for (int s = lo; s < hi; ++s) {
-    const int i = forward ? s : hi - 1 - (s - lo);
-    double acc = b[static_cast<std::size_t>(i)];
-    for (int k = outer[static_cast<std::size_t>(i)]; k < outer[static_cast<std::size_t>(i) + 1]; ++k) {
-      const int j = inner[static_cast<std::size_t>(k)];
-      if (j == i) continue;
-      const double xj = (j >= lo && j < hi) ? x[static_cast<std::size_t>(j)] : frozen[j];
-      acc -= val[static_cast<std::size_t>(k)] * xj;
+    const auto i = static_cast<std::size_t>(forward ? s : hi - 1 - (s - lo));
+    const double xi = x[i];
+    double a0 = 0, a1 = 0;
+    int k = outer[i];
+    const int end = outer[i + 1];
+    for (; k + 1 < end; k += 2) {
+      a0 += val[static_cast<std::size_t>(k)] * value(inner[static_cast<std::size_t>(k)]);
+      a1 += val[static_cast<std::size_t>(k) + 1] * value(inner[static_cast<std::size_t>(k) + 1]);
     }
-    x[static_cast<std::size_t>(i)] = acc * dinv[static_cast<std::size_t>(i)];
+    if (k < end) a0 += val[static_cast<std::size_t>(k)] * value(inner[static_cast<std::size_t>(k)]);
+    x[i] = (b[i] - (a0 + a1) + diag[i] * xi) * dinv[i];
   }
 }
 }  // namespace
@@ -34,7 +48,7 @@ void AmgCg::gs_sweep(Level& L, bool forward) {
   // the whole solve) gives the same bits on one thread as on many.
   const int blocks = n > kParallelRows ? kBlocks : 1;
   if (blocks == 1) {
-    gs_range(0, n, L.outer, L.inner, L.val, L.dinv, L.b, L.x.data(), L.x, forward);
+    gs_range<false>(0, n, L.outer, L.inner, L.val, L.diag, L.dinv, L.b, nullptr, L.x, forward);
     return;
   }
   L.frozen.assign(L.x.begin(), L.x.end());
@@ -43,7 +57,7 @@ void AmgCg::gs_sweep(Level& L, bool forward) {
   for (int t = 0; t < blocks; ++t) {
     const int lo = static_cast<int>(static_cast<long>(n) * t / blocks);
     const int hi = static_cast<int>(static_cast<long>(n) * (t + 1) / blocks);
-    gs_range(lo, hi, L.outer, L.inner, L.val, L.dinv, L.b, frozen, L.x, forward);
+    gs_range<true>(lo, hi, L.outer, L.inner, L.val, L.diag, L.dinv, L.b, frozen, L.x, forward);
   }
 }
 
@@ -59,10 +73,12 @@ void AmgCg::build_hierarchy(const SparseMatrix& A) {
   for (;;) {
     Level& L = levels_[l];
     L.dinv.resize(static_cast<std::size_t>(L.n));
+    L.diag.resize(static_cast<std::size_t>(L.n));
     for (int i = 0; i < L.n; ++i) {
       double d = 0;
       for (int k = L.outer[static_cast<std::size_t>(i)]; k < L.outer[static_cast<std::size_t>(i) + 1]; ++k)
         if (L.inner[static_cast<std::size_t>(k)] == i) d = L.val[static_cast<std::size_t>(k)];
+      L.diag[static_cast<std::size_t>(i)] = d;
       L.dinv[static_cast<std::size_t>(i)] = d != 0 ? 1.0 / d : 1.0;
     }
     L.x.resize(static_cast<std::size_t>(L.n));

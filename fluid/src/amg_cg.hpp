@@ -43,7 +43,7 @@ class AmgCg final : public PressureSolver {
   struct Level {
     int n = 0;
     std::vector<int> outer, inner;  // CSR, full symmetric rows
-    std::vector<double> val, dinv;
+    std::vector<double> val, diag, dinv;  // diag: a_ii (0 where the row has none), dinv: 1 / a_ii (1 there)
     std::vector<int> aggregate;     // coarse index of each row (to the next level)
     std::vector<double> x, b, r;    // cycle work vectors
     std::vector<double> frozen;     // x before a parallel sweep (hybrid Gauss-Seidel)
