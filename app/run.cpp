@@ -299,7 +299,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   io::JsonObject phases;
   phases.set("grid", tm.grid).set("explicit", tm.explicit_forces).set("pnd", tm.pnd).set("assembly", tm.assembly)
       .set("solve", tm.solve).set("correction", tm.correction).set("shifting", tm.shifting).set("erosion", sim.erosion_seconds())
-      .set("boundaries", sim.boundary_seconds()).set("output", output_seconds);
+      .set("dem", sim.dem_seconds()).set("boundaries", sim.boundary_seconds()).set("output", output_seconds);
   io::JsonObject particles;
   particles.set("start", counts_json(start_counts)).set("end", counts_json(sim.counts()));
   io::JsonObject limits;

@@ -52,7 +52,7 @@ import argparse, csv, json, os, re, resource, shutil, subprocess, sys, time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.environ.get("SCOUR_EXE", os.path.join(ROOT, "build", "app", "scour"))
 RUNS = os.path.join(ROOT, "out", "perf")
-PHASES = ["grid", "explicit", "pnd", "assembly", "solve", "correction", "shifting", "erosion", "boundaries", "output"]
+PHASES = ["grid", "explicit", "pnd", "assembly", "solve", "correction", "shifting", "erosion", "dem", "boundaries", "output"]
 SECTIONS = ["phases", "scaling", "solvers", "skips", "output"]
 DEFAULT_THREADS = {"phases": [2], "scaling": [1, 2], "solvers": [2], "skips": [2], "output": [2]}
 

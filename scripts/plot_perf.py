@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.patches import Patch
 
-PHASES = ["grid", "explicit", "pnd", "assembly", "solve", "correction", "shifting", "erosion", "boundaries", "output",
+PHASES = ["grid", "explicit", "pnd", "assembly", "solve", "correction", "shifting", "erosion", "dem", "boundaries", "output",
           "other"]
 
 

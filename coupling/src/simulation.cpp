@@ -126,6 +126,7 @@ fluid::StepReport Simulation<D>::step(double t_stop) {
     erode();
     const auto t1 = Clock::now();
     move_grains(dt);
+    const auto t2 = Clock::now();
     if constexpr (D == 2)
       for (auto& in : inflow_) generated_ += in.apply(p_, last_good_, time_, dt);
     const std::size_t removed_before = removed_;
@@ -134,7 +135,8 @@ fluid::StepReport Simulation<D>::step(double t_stop) {
       if (grains_ && removed_ != removed_before) grains_->forget_missing(p_);
     }
     erosion_seconds_ += std::chrono::duration<double>(t1 - t0).count();
-    boundary_seconds_ += std::chrono::duration<double>(Clock::now() - t1).count();
+    if (grains_) dem_seconds_ += std::chrono::duration<double>(t2 - t1).count();  // pickup mode has no grain phase
+    boundary_seconds_ += std::chrono::duration<double>(Clock::now() - t2).count();
     last_limit_ = limit;
     return rep;
   } catch (const fluid::StabilityError&) {
@@ -284,6 +286,7 @@ void Simulation<D>::save(io::Archive& a) const {
   a.put_int("sim.total_resettled", total_resettled_);
   a.put("sim.erosion_seconds", erosion_seconds_);
   a.put("sim.boundary_seconds", boundary_seconds_);
+  a.put("sim.dem_seconds", dem_seconds_);
   a.put_int("fluid.failed_solves", fluid_.failed_solves());
   // The next step may reorder the store by the cell order of the last neighbour build.
   std::vector<int> order;
@@ -347,6 +350,8 @@ void Simulation<D>::restore(const io::Archive& a) {
   total_resettled_ = a.integer("sim.total_resettled");
   erosion_seconds_ = a.scalar("sim.erosion_seconds");
   boundary_seconds_ = a.scalar("sim.boundary_seconds");
+  // Checkpoints written before the DEM had its own timer counted it in the boundaries'.
+  dem_seconds_ = a.f64.count("sim.dem_seconds") ? a.scalar("sim.dem_seconds") : 0.0;
   fluid_.set_failed_solves(static_cast<int>(a.integer("fluid.failed_solves")));
   a.get_int("sim.cell_order", order_);
   restored_order_ = true;

@@ -88,6 +88,7 @@ TEST(validation_coupling, pickup_never_grows_the_bed_dem_does) {
   // The same erodible case (backfill: a movable bed, erosion on, grains released above a
   // hole) in both modes. Counts: bed + sediment constant in both.
   std::map<std::string, Series> runs;
+  std::map<std::string, double> dem_seconds;  // summary.json phase_seconds.dem of each mode
   fs::path dem_out;
   for (const std::string mode : {"pickup", "dem"}) {
     const auto out = scratch("backfill_" + mode);
@@ -96,7 +97,14 @@ TEST(validation_coupling, pickup_never_grows_the_bed_dem_does) {
                                " --out " + out.string());
     ASSERT_EQ(r.code, 0) << mode << ": " << r.output;
     runs[mode] = read_series(out / "series.csv");
+    const std::string summary = slurp(out / "summary.json");
+    const auto at = summary.find("\"dem\": ");
+    ASSERT_NE(at, std::string::npos) << mode << ": summary.json has no phase_seconds.dem";
+    dem_seconds[mode] = std::stod(summary.substr(at + 7));
   }
+  // The grain phase has its own timer: it runs in dem mode and costs nothing in pickup mode.
+  EXPECT_GT(dem_seconds["dem"], 0.0);
+  EXPECT_EQ(dem_seconds["pickup"], 0.0);
   for (const auto& [mode, s] : runs) {
     const auto& bed = s["n_bed"];
     const auto& sed = s["n_sediment"];

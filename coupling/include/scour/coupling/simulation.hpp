@@ -64,6 +64,7 @@ class Simulation {
   // Wall seconds spent in erosion and in the open boundaries plus removal, since the start.
   double erosion_seconds() const { return erosion_seconds_; }
   double boundary_seconds() const { return boundary_seconds_; }
+  double dem_seconds() const { return dem_seconds_; }  // grain phase (dem mode): forces, sub-steps, resettlement
   fluid::DtLimit last_dt_limit() const { return last_limit_; }
   const fluid::Particles<D>& particles() const { return p_; }
   const fluid::FluidSolver<D>& fluid() const { return fluid_; }
@@ -110,7 +111,7 @@ class Simulation {
   void erode();
   std::size_t removed_ = 0, removed_sediment_ = 0, outflow_removed_ = 0, generated_ = 0;
   std::vector<Inflow> inflow_;
-  double erosion_seconds_ = 0, boundary_seconds_ = 0;
+  double erosion_seconds_ = 0, boundary_seconds_ = 0, dem_seconds_ = 0;
   void move_grains(double dt);
   void remove_outside();
   double time_ = 0;
