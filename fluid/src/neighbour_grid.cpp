@@ -51,9 +51,14 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
       if (!use_skip || !skip[i]) sorted_[fill[cell_[i]]++] = static_cast<int>(i);
   }
 
+  sorted_x_.resize(sorted_.size());
+  for (std::size_t s = 0; s < sorted_.size(); ++s) sorted_x_[s] = x[static_cast<std::size_t>(sorted_[s])];
+
   const double c2 = cutoff * cutoff;
-  // Visits every particle j in the 3^D cells around particle i.
-  auto for_each_candidate = [&](std::size_t i, auto&& fn) {
+  // The 3^D cells around particle i, as 3^(D-1) runs of consecutive slots of sorted_: the three
+  // cells of one grid row (x fastest) are consecutive cell indices, so their particles are
+  // consecutive in sorted_, and a run is scanned as one loop over contiguous positions.
+  auto for_each_run = [&](std::size_t i, auto&& fn) {
     const long ci = cell_[i];
     Eigen::Matrix<long, D, 1> k;
     long rest = ci;
@@ -61,25 +66,13 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
       k[a] = rest % dims_[a];
       rest /= dims_[a];
     }
-    Eigen::Matrix<long, D, 1> lo_k, hi_k;
-    for (int a = 0; a < D; ++a) {
-      lo_k[a] = std::max(0L, k[a] - 1);
-      hi_k[a] = std::min(dims_[a] - 1, k[a] + 1);
-    }
-    auto scan_cell = [&](long c) {
-      for (int s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
-        const int j = sorted_[s];
-        if (static_cast<std::size_t>(j) == i) continue;
-        if ((x[j] - x[i]).squaredNorm() < c2) fn(j);
-      }
-    };
+    const long a0 = std::max(0L, k[0] - 1), a1 = std::min(dims_[0] - 1, k[0] + 1);
+    auto run = [&](long row) { fn(cell_start_[row * dims_[0] + a0], cell_start_[row * dims_[0] + a1 + 1]); };
     if constexpr (D == 2) {
-      for (long b = lo_k[1]; b <= hi_k[1]; ++b)
-        for (long a = lo_k[0]; a <= hi_k[0]; ++a) scan_cell(b * dims_[0] + a);
+      for (long b = std::max(0L, k[1] - 1); b <= std::min(dims_[1] - 1, k[1] + 1); ++b) run(b);
     } else {
-      for (long d = lo_k[2]; d <= hi_k[2]; ++d)
-        for (long b = lo_k[1]; b <= hi_k[1]; ++b)
-          for (long a = lo_k[0]; a <= hi_k[0]; ++a) scan_cell((d * dims_[1] + b) * dims_[0] + a);
+      for (long d = std::max(0L, k[2] - 1); d <= std::min(dims_[2] - 1, k[2] + 1); ++d)
+        for (long b = std::max(0L, k[1] - 1); b <= std::min(dims_[1] - 1, k[1] + 1); ++b) run(d * dims_[1] + b);
     }
   };
 
@@ -88,9 +81,13 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (rowless(i)) continue;
+    const Vec<D> xi = x[i];
     int m = 0;
-    for_each_candidate(i, [&](int) { ++m; });
-    count_[i] = m;
+    // A branch-free count (it vectorises); i itself is in one of the runs, at distance 0.
+    for_each_run(i, [&](int lo, int hi) {
+      for (int s = lo; s < hi; ++s) m += (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm() < c2;
+    });
+    count_[i] = m - 1;
   }
   list_.offset.resize(n + 1);
   list_.offset[0] = 0;
@@ -100,8 +97,15 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (rowless(i)) continue;
+    const Vec<D> xi = x[i];
     int w = list_.offset[i];
-    for_each_candidate(i, [&](int j) { list_.index[w++] = j; });
+    for_each_run(i, [&](int lo, int hi) {
+      for (int s = lo; s < hi; ++s) {
+        const int j = sorted_[static_cast<std::size_t>(s)];
+        if ((sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm() < c2 && static_cast<std::size_t>(j) != i)
+          list_.index[static_cast<std::size_t>(w++)] = j;
+      }
+    });
     // Sorted rows: the PPE matrix then needs no per-row sort, and memory is walked forward.
     // Insertion sort: the store is kept in cell order (cell_order), and the cells are scanned
     // in increasing index, so a row comes out nearly sorted and this is about one pass

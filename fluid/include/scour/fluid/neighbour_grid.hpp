@@ -46,6 +46,7 @@ class NeighbourGrid {
   std::vector<long> cell_;        // cell of each particle
   std::vector<int> cell_start_;   // counting-sort buckets (size cells + 1)
   std::vector<int> sorted_;       // particles by cell
+  std::vector<Vec<D>> sorted_x_;  // their positions, in the same order (contiguous for the distance scans)
   std::vector<int> count_;        // neighbours per particle
   NeighbourList list_;
 };
