@@ -227,10 +227,12 @@ int ErosionModel::resettle(fluid::Particles<2>& p, std::size_t i, const fluid::N
   // bed lies against it. Made a dummy, it would hold no pressure, nothing would keep that
   // water out of the bed, and it would drift into the lattice until the PND limit stopped
   // the run (seen in backfill: 5.09 n0, the water 0.07 l0 from an inner particle).
+  constexpr double kExposedToWater = 1.5;  // × l0
+  const double exposed2 = kExposedToWater * kExposedToWater * l0_ * l0_;
   auto touches_water = [&](std::size_t j) {
     for (int k : list.of(j)) {
       const auto kk = static_cast<std::size_t>(k);
-      if (p.kind[kk] == fluid::Kind::Water && (p.position[kk] - p.position[j]).squaredNorm() < 2.25 * l0_ * l0_) return true;
+      if (p.kind[kk] == fluid::Kind::Water && (p.position[kk] - p.position[j]).squaredNorm() < exposed2) return true;
     }
     return false;
   };

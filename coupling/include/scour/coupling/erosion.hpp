@@ -94,7 +94,7 @@ class ErosionModel {
   // that are no longer exposed become inner particles (Dummy): a surface particle is covered
   // when the PND of the fixed particles around it reaches cover_ratio n0 (the inner rows of
   // the initial lattice have 0.99 n0, its top row 0.68 n0) and no water particle is closer
-  // to it than one spacing. `list` is a neighbour list of p
+  // to it than 1.5 spacings. `list` is a neighbour list of p
   // (cutoff >= 2.1 l0). Returns the number of particles covered.
   int resettle(fluid::Particles<2>& p, std::size_t i, const fluid::NeighbourList& list, double re_pnd,
                double n0, double cover_ratio);

@@ -92,11 +92,12 @@ class GrainPhase {
   void restore(const io::Archive& a, const std::string& prefix);
 
  private:
+  static constexpr double kWaterContact = 0.85;  // × l0: grain-water contact distance (the fluid's collision distance)
   void index_particles(const fluid::Particles<2>& p);
   void remove_unkept(const fluid::Particles<2>& p);
   void fluid_at_grains(const fluid::Particles<2>& p, const fluid::Particles<2>& before,
                        const fluid::NeighbourList& list);
-  // Pore-water drainage: a grain takes the place of trapped water below it, the water its.
+  // Pore-water drainage (drain.cpp): a grain takes the place of trapped water below it, the water its.
   void drain(fluid::Particles<2>& p, const fluid::NeighbourList& list, GrainReport& rep);
   // Resettlement (resettle.cpp): grains at rest, carried by their contacts, rejoin the bed.
   void resettle(fluid::Particles<2>& p, const fluid::NeighbourList& list, double dt, ErosionModel* erosion,
