@@ -368,9 +368,12 @@ void FluidSolver<D>::check_state(const Particles<D>& p, double time) const {
       const auto kk = static_cast<std::size_t>(k);
       beyond = std::max({beyond, params_.domain_lo[kk] - x[k], x[k] - params_.domain_hi[kk]});
     }
+    const bool finite = x.allFinite() && u.allFinite() && std::isfinite(p.pressure[i]) && std::isfinite(p.pnd[i]);
+    if (finite && u.squaredNorm() <= vmax2 && beyond <= margin && pnd_i(i) <= n_max) continue;
+    // Only a failing particle builds its message (a stream per particle was 1-2 % of a run).
     std::ostringstream s;
     s.precision(6);
-    if (!x.allFinite() || !u.allFinite() || !std::isfinite(p.pressure[i]) || !std::isfinite(p.pnd[i]))
+    if (!finite)
       s << "non-finite position, velocity, pressure or PND";
     else if (u.squaredNorm() > vmax2)
       s << "speed " << u.norm() << " m/s above stability.max_speed = " << params_.max_speed << " m/s";

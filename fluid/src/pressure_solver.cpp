@@ -55,7 +55,10 @@ class CgSolver final : public PressureSolver {
 // `reduction` would add the threads' partial sums in an order set by the thread count).
 class JacobiCg final : public PressureSolver {
  public:
-  static constexpr Eigen::Index kChunk = 1024;
+  // 256-row chunks: a static schedule over 1024-row chunks gave one of two threads 58-68 % of
+  // a 5 mm dam break's rows (4 or 5 chunks), and the other waited at every barrier.
+  static constexpr Eigen::Index kChunk = 256;
+  static constexpr Eigen::Index kParallelRows = 2048;
   explicit JacobiCg(const SolverParams& p) : tol_(p.tolerance), max_it_(p.max_iterations) {}
   SolveStats solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x) override {
     SolveStats s;
@@ -95,8 +98,8 @@ class JacobiCg final : public PressureSolver {
     // One OpenMP team for the whole solve (not one per loop): an iteration costs three
     // barriers, not three fork/joins. Each thread sums the chunk partials itself, in chunk
     // order, so every thread holds the same alpha, beta and residual, bit for bit. Systems of
-    // fewer than two chunks run on one thread: nothing to share.
-    const bool par = chunks >= 2;
+    // fewer than kParallelRows rows run on one thread: the barriers would cost more than they share.
+    const bool par = n >= kParallelRows;
     double bb = 0, rr = 0, rr0 = 0, tol2 = 0;
     int it = 0;
 #pragma omp parallel if (par)
