@@ -198,7 +198,7 @@ void FluidSolver<D>::explicit_forces(Particles<D>& p, double dt) {
     std::fill(work_.begin(), work_.end(), Vec<D>::Zero());
   }
   const double nu = params_.viscosity;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (!moving_[i]) continue;
@@ -219,7 +219,7 @@ int FluidSolver<D>::collide(Particles<D>& p, double dt) {
   const double e = params_.scheme.collision_restitution;
   work_.resize(n);
   int collisions = 0;
-#pragma omp parallel for schedule(static) reduction(+ : collisions)
+#pragma omp parallel for schedule(static, kParticleChunk) reduction(+ : collisions)
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     Vec<D> du = Vec<D>::Zero();
@@ -272,7 +272,7 @@ void FluidSolver<D>::detect_surface(const Particles<D>& p) {
 template <int D>
 void FluidSolver<D>::apply_velocity_change(Particles<D>& p, double dt) {
   const std::size_t n = p.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (!moving_[i]) continue;
@@ -296,7 +296,7 @@ void FluidSolver<D>::stabilise(Particles<D>& p, double dt) {
   const double d2 = d * d;
   const double kappa = params_.scheme.ds_relaxation;
   work_.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     Vec<D> du = Vec<D>::Zero();
@@ -326,7 +326,7 @@ void FluidSolver<D>::shift(Particles<D>& p) {
   const double re2 = re * re;
   near_surface_.resize(n);
   shift_.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     std::uint8_t near = dirichlet_[i];
@@ -341,7 +341,7 @@ void FluidSolver<D>::shift(Particles<D>& p) {
   shifting_displacement<D>(p.position, grid_.list(), moving_, near_surface_, re, ref_pnd_.n0, l0,
                            params_.scheme.shifting_coefficient, params_.scheme.shifting_max * l0, shift_,
                            params_.re_lap * l0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (moving_[i]) p.position[i] += shift_[i];
@@ -559,7 +559,7 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
   gradient<D>(p.position, grid_.list(), p.pressure, has_p_, moving_, params_.re_pnd * l0,
               ref_pnd_.n0, l0, params_.scheme.gradient, work_,
               params_.scheme.gradient_correction);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (!moving_[i]) continue;

@@ -77,7 +77,7 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   };
 
   count_.assign(n, 0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (rowless(i)) continue;
@@ -93,7 +93,7 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   list_.offset[0] = 0;
   for (std::size_t i = 0; i < n; ++i) list_.offset[i + 1] = list_.offset[i] + count_[i];
   list_.index.resize(static_cast<std::size_t>(list_.offset[n]));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (rowless(i)) continue;

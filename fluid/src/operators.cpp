@@ -18,7 +18,7 @@ inline std::ptrdiff_t ssize(std::size_t n) { return static_cast<std::ptrdiff_t>(
 template <int D>
 void particle_number_density(std::span<const Vec<D>> x, const NeighbourList& nl, double re,
                              double l0, std::span<double> n_out) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     double n = 0;
@@ -31,7 +31,7 @@ template <int D>
 void neighbour_count(std::span<const Vec<D>> x, const NeighbourList& nl, double re,
                      std::span<int> count_out) {
   const double re2 = re * re;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     int c = 0;
@@ -54,7 +54,7 @@ void gradient(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<cons
   if (form != Gradient::Paper) scratch.resize(x.size());
   double* const local_min = scratch.data();
   if (form != Gradient::Paper) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
     for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       double m = phi[i];
@@ -63,7 +63,7 @@ void gradient(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<cons
       local_min[i] = m;
     }
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     Vec<D> g = Vec<D>::Zero();
@@ -105,7 +105,7 @@ void divergence(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<co
                 std::span<double> out) {
   const double re2 = re * re;
   const double coef = D / n0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     double s = 0;
@@ -129,7 +129,7 @@ void laplacian(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<con
                std::span<Vec<D>> out, bool higher_order, double sum_r2w_hl) {
   const double re2 = re * re;
   const double coef = higher_order ? 2.0 * D / sum_r2w_hl : 2.0 * D / (lambda * n0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     Vec<D> s = Vec<D>::Zero();
@@ -150,7 +150,7 @@ template <int D>
 void pnd_rate(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<const Vec<D>> u,
               std::span<const std::uint8_t> want, double re, double l0, std::span<double> out) {
   const double re2 = re * re;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     double s = 0;
@@ -173,7 +173,7 @@ void laplacian(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<con
                double n0, double lambda, double l0, std::span<double> out) {
   const double re2 = re * re;
   const double coef = 2.0 * D / (lambda * n0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     double s = 0;
@@ -200,7 +200,7 @@ void shifting_displacement(std::span<const Vec<D>> x, const NeighbourList& nl,
   const double re2 = re * re, rn2 = re_normal * re_normal;
   const double coef = 2.0 * D / n0;
   const double max2 = max_shift * max_shift;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     Vec<D> d = Vec<D>::Zero();

@@ -60,7 +60,7 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
   // Only pairs inside r_e enter the pattern (the list also holds the skin).
   const double re2 = in.re * in.re;
   sys.row_nnz_[0] = 0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(sys.particle_of[static_cast<std::size_t>(k)]);
     int m = 1;
@@ -80,7 +80,7 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
   std::copy(sys.row_nnz_.begin(), sys.row_nnz_.end(), outer);
 
   const double coef = in.higher_order ? 2.0 * D / in.sum_r2w_hl : 2.0 * D / (in.lambda * in.n0_lap);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kParticleChunk)
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(sys.particle_of[static_cast<std::size_t>(k)]);
     int w = outer[k];

@@ -26,6 +26,12 @@ inline constexpr std::uint8_t inflow = 1u << 3;       // water in an inflow's pr
 inline constexpr std::uint8_t driven = 1u << 4;
 }  // namespace flag
 
+// OpenMP chunk of the particle loops: static schedules hand out blocks of this many particles
+// in turn. One contiguous half per thread put the seawall's bed and dummy particles (cheap
+// rows, first in cell order) on one thread and the water on the other, which then did most of
+// the grid, PND and gradient work while the first waited (perf, 2 threads).
+inline constexpr int kParticleChunk = 128;
+
 inline bool moves(Kind k) { return k == Kind::Water || k == Kind::Sediment; }
 // Moved by the fluid step: a moving kind that no other solver drives.
 inline bool fluid_moves(Kind k, std::uint8_t f) { return moves(k) && !(f & flag::driven); }
