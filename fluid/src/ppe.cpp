@@ -4,20 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <omp.h>
 
 namespace scour::fluid {
 
 namespace {
-int find_root(std::vector<int>& parent, int a) {
-  while (parent[a] != a) {
-    parent[a] = parent[parent[a]];
-    a = parent[a];
-  }
-  return a;
-}
-
 // Replaces unknown k's row and column by the identity row (p_k = 0), keeping symmetry.
 void pin_unknown(SparseMatrix& A, Eigen::VectorXd& b, int k) {
   int* outer = A.outerIndexPtr();
@@ -111,25 +102,40 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
     if (!in.extra_source.empty()) sys.b[k] += in.extra_source[i];
   }
 
-  // Connected components of the unknowns; a component with no Dirichlet neighbour is singular.
-  sys.parent_.resize(static_cast<std::size_t>(n));
-  std::iota(sys.parent_.begin(), sys.parent_.end(), 0);
+  // Connected components of the unknowns; a component with no Dirichlet neighbour is singular
+  // and gets its lowest unknown pinned to p = 0. One breadth-first pass from every anchored
+  // row marks what the Dirichlet values reach; each component left over is walked once more
+  // from its lowest row. (A union-find over every entry, two root searches per entry, was
+  // most of the assembly: 15 000 unknowns and 29 entries a row in the seawall case.)
+  // anchored_ serves as the mark: 1 anchored, 2 reached, 0 not yet.
+  auto& queue = sys.queue_;
+  auto& mark = sys.anchored_;
+  queue.resize(static_cast<std::size_t>(n));
+  std::size_t head = 0, tail = 0;
   for (int k = 0; k < n; ++k)
-    for (int s = outer[k]; s < outer[k + 1]; ++s)
-      if (val[s] != 0.0 && inner[s] != k) {
-        const int a = find_root(sys.parent_, k), c = find_root(sys.parent_, inner[s]);
-        if (a != c) sys.parent_[a] = c;
+    if (mark[static_cast<std::size_t>(k)]) queue[tail++] = k;
+  auto spread = [&]() {
+    while (head < tail) {
+      const int k = queue[head++];
+      for (int s = outer[k]; s < outer[k + 1]; ++s) {
+        const int j = inner[s];
+        if (val[s] != 0.0 && !mark[static_cast<std::size_t>(j)]) {
+          mark[static_cast<std::size_t>(j)] = 2;
+          queue[tail++] = j;
+        }
       }
-  // Mark anchored roots (reuse anchored_ storage: a root is anchored if any member is).
-  for (int k = 0; k < n; ++k)
-    if (sys.anchored_[static_cast<std::size_t>(k)])
-      sys.anchored_[static_cast<std::size_t>(find_root(sys.parent_, k))] = 1;
-  sys.pinned_clusters = 0;
-  for (int k = 0; k < n; ++k)
-    if (find_root(sys.parent_, k) == k && !sys.anchored_[static_cast<std::size_t>(k)]) {
-      pin_unknown(sys.A, sys.b, k);
-      ++sys.pinned_clusters;
     }
+  };
+  spread();
+  sys.pinned_clusters = 0;
+  for (int k = 0; k < n; ++k) {
+    if (mark[static_cast<std::size_t>(k)]) continue;
+    mark[static_cast<std::size_t>(k)] = 2;
+    queue[tail++] = k;
+    spread();  // marks the rest of k's component before the row is pinned
+    pin_unknown(sys.A, sys.b, k);
+    ++sys.pinned_clusters;
+  }
 }
 
 template void assemble_ppe<2>(std::span<const Vec<2>>, const NeighbourList&,

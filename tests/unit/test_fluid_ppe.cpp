@@ -85,6 +85,43 @@ TEST(fluid_ppe, isolated_cluster_is_pinned_and_system_stays_definite) {
   EXPECT_TRUE(st.converged);
 }
 
+// Three blocks far apart: only the two with no free surface are pinned, each at its lowest
+// unknown, and the anchored block keeps every row.
+TEST(fluid_ppe, only_clusters_without_dirichlet_are_pinned) {
+  const double l0 = 0.01;
+  Scene s = block(6, 6, l0, 2, /*with_surface=*/false);
+  const std::size_t first_b = s.x.size();
+  Scene anchored = block(6, 6, l0, 3, /*with_surface=*/true);
+  const std::size_t first_c = first_b + anchored.x.size();
+  Scene c = block(5, 5, l0, 4, /*with_surface=*/false);
+  for (const Scene* part : {&anchored, &c})
+    for (std::size_t i = 0; i < part->x.size(); ++i) {
+      const double shift = part == &anchored ? 0.2 : 0.4;  // 20 and 40 spacings to the right
+      s.x.push_back(part->x[i] + Vec<2>(shift, 0.0));
+      s.unknown.push_back(part->unknown[i]);
+      s.dirichlet.push_back(part->dirichlet[i]);
+      s.density.push_back(part->density[i]);
+    }
+  PpeSystem sys = assemble(s, l0);
+  EXPECT_EQ(sys.pinned_clusters, 2);
+  // A pinned row is the identity row with a zero source; any other unknown has neighbours.
+  auto pinned = [&](std::size_t particle) {
+    const int k = sys.unknown_of[particle];
+    if (k < 0) return false;
+    for (SparseMatrix::InnerIterator it(sys.A, k); it; ++it)
+      if (it.col() != k && it.value() != 0.0) return false;
+    return sys.b[k] == 0.0;
+  };
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    if (pinned(i)) rows.push_back(i);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0], 0u);        // the lowest unknown of the first block
+  EXPECT_EQ(rows[1], first_c);   // and of the third; none of the anchored block
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(sys.A)};
+  EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+}
+
 TEST(fluid_ppe, cholmod_and_cg_agree) {
   const double l0 = 0.01;
   Scene s = block(30, 25, l0, 5);

@@ -29,7 +29,7 @@ struct PpeSystem {
 
   // Work buffers, kept to avoid allocation from step to step.
   std::vector<int> row_nnz_;
-  std::vector<int> parent_;
+  std::vector<int> queue_;  // breadth-first queue of the component pass
   std::vector<std::uint8_t> anchored_;
 };
 
