@@ -104,9 +104,10 @@ void Simulation<D>::move_grains(double dt) {
 template <int D>
 fluid::StepReport Simulation<D>::step(double t_stop) {
   if (cfg_.reorder_interval > 0 && steps_ % cfg_.reorder_interval == 0 && steps_ > 0) {
-    // Cell order of the last neighbour build: neighbours sit close in memory. After a
-    // restart, the order saved with the checkpoint (the grid it came from is not rebuilt).
-    if (!restored_order_) fluid_.grid().cell_order(order_);
+    // Cell order of the current positions: neighbours sit close in memory. After a restart,
+    // the order saved with the checkpoint (the cells of an unbounded domain follow the
+    // particles' bounding box at the last build, which the restart does not repeat).
+    if (!restored_order_) fluid_.grid().cell_order(p_.position, order_);
     if (order_.size() == p_.size()) p_.permute(order_, scratch_);
   }
   restored_order_ = false;
@@ -290,7 +291,7 @@ void Simulation<D>::save(io::Archive& a) const {
   a.put_int("fluid.failed_solves", fluid_.failed_solves());
   // The next step may reorder the store by the cell order of the last neighbour build.
   std::vector<int> order;
-  fluid_.grid().cell_order(order);
+  fluid_.grid().cell_order(p_.position, order);
   a.put_int<int>("sim.cell_order", order);
 
   put_vectors<D>(a, "particles.position", p_.position);

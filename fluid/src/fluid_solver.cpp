@@ -15,6 +15,8 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 inline std::ptrdiff_t ssize(std::size_t n) { return static_cast<std::ptrdiff_t>(n); }
+// The flags the neighbour build reads (skip_inactive's seeds and the movable bed).
+constexpr std::uint8_t kListFlags = flag::driven | flag::movable_bed;
 
 void require(bool ok, const char* name, double value, const char* expected) {
   if (ok) return;
@@ -183,6 +185,35 @@ void FluidSolver<D>::build_grid(const Particles<D>& p, bool skip_inactive) {
     grid_.build(std::span<const Vec<D>>(p.position), cutoff, lo, hi, {}, no_row_);
   }
   x_list_.assign(p.position.begin(), p.position.end());
+  id_list_.assign(p.id.begin(), p.id.end());
+  kind_list_.assign(p.kind.begin(), p.kind.end());
+  flags_list_.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) flags_list_[i] = p.flags[i] & kListFlags;
+  list_skipped_ = skip_inactive;
+}
+
+// The list holds every pair closer than (r_e + skin) l0 at the build. It still holds every
+// pair closer than r_e while no particle has moved more than half the skin since, and the
+// store is the same: same particles in the same order (ids), same kinds and list-relevant
+// flags (a kind decides whether a particle has a row, the driven and movable-bed flags
+// whether skip_inactive may leave it out). Every operator filters the list by distance and
+// walks a row in index order, so a step on a reused list gives the same bits as on a fresh
+// one. With skip_inactive the set left out depends on the positions at the build, and the
+// list is rebuilt every step, as before: a run resumed from a checkpoint builds afresh, and
+// would otherwise leave out other particles than the run it continues.
+template <int D>
+bool FluidSolver<D>::list_still_valid(const Particles<D>& p) const {
+  const std::size_t n = p.size();
+  if (params_.skip_inactive || list_skipped_ || x_list_.size() != n) return false;
+  if (!std::equal(p.id.begin(), p.id.end(), id_list_.begin())) return false;
+  if (!std::equal(p.kind.begin(), p.kind.end(), kind_list_.begin())) return false;
+  for (std::size_t i = 0; i < n; ++i)
+    if ((p.flags[i] & kListFlags) != flags_list_[i]) return false;
+  const double half_skin = 0.5 * params_.skin * params_.spacing;
+  const double limit2 = half_skin * half_skin;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!((p.position[i] - x_list_[i]).squaredNorm() <= limit2)) return false;  // (a NaN too)
+  return true;
 }
 
 template <int D>
@@ -444,8 +475,10 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
   }
 
   auto t0 = Clock::now();
-  build_grid(p, params_.skip_inactive);
-  ++rep.grid_builds;
+  if (!list_still_valid(p)) {
+    build_grid(p, params_.skip_inactive);
+    ++rep.grid_builds;
+  }
   inactive_sum_ += static_cast<double>(last_inactive_);
   ++inactive_steps_;
   times_.grid += seconds_since(t0);

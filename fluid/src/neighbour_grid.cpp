@@ -122,11 +122,13 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
 }
 
 template <int D>
-void NeighbourGrid<D>::cell_order(std::vector<int>& order) const {
-  const std::size_t n = cell_.size();
+void NeighbourGrid<D>::cell_order(std::span<const Vec<D>> x, std::vector<int>& order) const {
+  const std::size_t n = x.size();
+  order_key_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) order_key_[i] = cell_of(x[i]);
   order.resize(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cell_[a] < cell_[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return order_key_[a] < order_key_[b]; });
 }
 
 template class NeighbourGrid<2>;

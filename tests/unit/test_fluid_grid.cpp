@@ -54,8 +54,14 @@ TEST(fluid_grid, cell_order_is_a_permutation_sorted_by_cell) {
   NeighbourGrid<2> g;
   g.build(std::span<const Vec<2>>(x), 0.1, Vec<2>::Zero(), Vec<2>::Ones());
   std::vector<int> order;
-  g.cell_order(order);
+  g.cell_order(x, order);
   EXPECT_EQ(order, (std::vector<int>{1, 2, 0}));
+  // The order is that of the positions given, not of the build's: particle 0 moved to the
+  // first cell (ties keep index order), particle 1 to the top.
+  x[0] = Vec<2>(0.01, 0.01);
+  x[1] = Vec<2>(0.95, 0.95);
+  g.cell_order(x, order);
+  EXPECT_EQ(order, (std::vector<int>{0, 2, 1}));
 }
 
 TEST(fluid_grid, rowless_particles_are_neighbours_without_a_row) {

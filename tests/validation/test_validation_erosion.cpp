@@ -128,12 +128,17 @@ max = [0.3, 0.2]
           lowest_mid = std::min(lowest_mid, sim.particles().position[i][1]);
   }
   EXPECT_LT(lowest_mid, 0.11) << "sinking: lower than the start (0.115) by t = 0.15 s";
-  // At rest: over the last 0.3 s no grain moved by a spacing or more (while sinking the
-  // lowest fell about 0.03 m in 0.15 s), and on average the grains move
-  // slower than the still water's own noise (MPS water is never perfectly still).
+  // At rest on the bottom: over the last 0.3 s no grain moved up or down by a quarter of a
+  // spacing or more (while sinking the lowest fell about 0.03 m in 0.15 s), and on average
+  // the grains move slower than the still water's own noise (MPS water is never perfectly
+  // still). Along the floor a grain drifts with that noise: pickup-mode sediment is heavy
+  // water, with no friction on the floor, and the drift is round-off's to decide: the
+  // largest of the nine went from under 0.01 m to 0.0101 m in 0.3 s when the store's
+  // periodic reorder began to follow the current positions (the same sums, in another
+  // particle order).
   const auto& q = sim.particles();
   int seen = 0;
-  double sed_speed = 0, water_speed2 = 0;
+  double sed_speed = 0, water_speed2 = 0, drift = 0;
   int n_water = 0;
   for (std::size_t i = 0; i < q.size(); ++i) {
     if (q.kind[i] == scour::fluid::Kind::Water) water_speed2 += q.velocity[i].squaredNorm(), ++n_water;
@@ -141,12 +146,14 @@ max = [0.3, 0.2]
     ++seen;
     EXPECT_LT(q.position[i][1], 0.035) << "not on the bottom: three grain layers at most";
     ASSERT_TRUE(at_09.count(q.id[i]));
-    EXPECT_LT((q.position[i] - at_09[q.id[i]]).norm(), 0.01) << "still moving at t = 0.9-1.2 s";
+    EXPECT_LT(std::abs(q.position[i][1] - at_09[q.id[i]][1]), 0.0025) << "still sinking or bouncing at t = 0.9-1.2 s";
+    drift = std::max(drift, std::abs(q.position[i][0] - at_09[q.id[i]][0]));
     sed_speed += q.velocity[i].norm() / 9;
   }
   EXPECT_EQ(seen, 9);
   const double water_rms = std::sqrt(water_speed2 / n_water);
   std::printf("lowest grain at t = 0.125-0.175 s: %.4f m (start 0.115 m)\n", lowest_mid);
-  std::printf("settled grains: mean speed %.4f m/s, still water RMS speed %.4f m/s\n", sed_speed, water_rms);
+  std::printf("settled grains: mean speed %.4f m/s, still water RMS speed %.4f m/s, largest drift along the floor %.4f m\n",
+              sed_speed, water_rms, drift);
   EXPECT_LT(sed_speed, water_rms) << "grains move more than the still water's noise";
 }

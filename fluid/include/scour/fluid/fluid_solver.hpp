@@ -109,6 +109,9 @@ class FluidSolver {
   void detect_surface(const Particles<D>& p);
   void check_state(const Particles<D>& p, double time) const;
   void build_grid(const Particles<D>& p, bool skip_inactive);
+  // Whether the list of the last build still holds every pair within r_e at the current
+  // positions (list_still_valid in fluid_solver.cpp says when).
+  bool list_still_valid(const Particles<D>& p) const;
   std::size_t last_inactive_ = 0;
   double inactive_sum_ = 0;
   long inactive_steps_ = 0;
@@ -130,6 +133,11 @@ class FluidSolver {
 
   // Per-particle work buffers (resized, never shrunk).
   std::vector<Vec<D>> x_list_;  // positions when the neighbour list was built
+  // The store the list was built for: ids, kinds and the flags the build reads.
+  std::vector<std::int64_t> id_list_;
+  std::vector<Kind> kind_list_;
+  std::vector<std::uint8_t> flags_list_;
+  bool list_skipped_ = false;  // built with skip_inactive
   std::vector<Vec<D>> work_, shift_;
   std::vector<double> density_, div_, rate_, extra_, pnd_source_;
   std::vector<std::uint8_t> pore_;  // dem mode: water in the pores of a grain deposit (mark_pore_water)

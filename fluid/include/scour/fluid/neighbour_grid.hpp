@@ -34,8 +34,10 @@ class NeighbourGrid {
   const NeighbourList& list() const { return list_; }
   double cutoff() const { return cutoff_; }
 
-  // Particle indices ordered by cell (for cache-friendly reordering of the store).
-  void cell_order(std::vector<int>& order) const;
+  // Indices of the positions x ordered by the cell each lies in now, on this grid's cells
+  // (for cache-friendly reordering of the store); ties keep index order. The positions, not
+  // those of the last build: the list may be older than the step (FluidSolver reuses it).
+  void cell_order(std::span<const Vec<D>> x, std::vector<int>& order) const;
 
  private:
   long cell_of(const Vec<D>& x) const;
@@ -44,6 +46,7 @@ class NeighbourGrid {
   Vec<D> lo_ = Vec<D>::Zero();
   Eigen::Matrix<long, D, 1> dims_ = Eigen::Matrix<long, D, 1>::Ones();
   std::vector<long> cell_;        // cell of each particle
+  mutable std::vector<long> order_key_;  // cell_order's scratch (no allocation once sized)
   std::vector<int> cell_start_;   // counting-sort buckets (size cells + 1)
   std::vector<int> sorted_;       // particles by cell
   std::vector<Vec<D>> sorted_x_;  // their positions, in the same order (contiguous for the distance scans)
