@@ -40,7 +40,69 @@ inline void gs_range(int lo, int hi, const std::vector<int>& outer, const std::v
     x[i] = (b[i] - (a0 + a1) + diag[i] * xi) * dinv[i];
   }
 }
+// The forward sweep of a V-cycle starts from x = 0, so the columns after the row (and, in a
+// hybrid sweep, those of other blocks: their frozen values are 0) multiply zeros. Only the
+// entries before the diagonal within the block are summed: half the work of a full sweep.
+// Rows are sorted by column; lower_end[i] is the first entry with column >= i (the diagonal).
+inline void gs_zero_range(int lo, int hi, const std::vector<int>& outer, const std::vector<int>& inner,
+                          const std::vector<int>& lower_end, const std::vector<double>& val,
+                          const std::vector<double>& dinv, const std::vector<double>& b, std::vector<double>& x) {
+  for (int i = lo; i < hi; ++i) {
+    const auto ii = static_cast<std::size_t>(i);
+    double a0 = 0, a1 = 0;
+    int k = outer[ii];
+    const int end = lower_end[ii];
+    while (k < end && inner[static_cast<std::size_t>(k)] < lo) ++k;  // other blocks: zeros
+    for (; k + 1 < end; k += 2) {
+      a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
+      a1 += val[static_cast<std::size_t>(k) + 1] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k) + 1])];
+    }
+    if (k < end) a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
+    x[ii] = (b[ii] - (a0 + a1)) * dinv[ii];
+  }
+}
+
+// Residual b - A x right after gs_zero_range over [lo, hi): that sweep made each row's sum over
+// its block's columns up to the diagonal equal b_i, so the residual is minus the rest of the
+// row: the columns before the block and those after the diagonal (half a product).
+inline void residual_after_zero_range(int lo, int hi, const std::vector<int>& outer, const std::vector<int>& inner,
+                                      const std::vector<int>& lower_end, const std::vector<double>& val,
+                                      const std::vector<double>& x, std::vector<double>& r) {
+  for (int i = lo; i < hi; ++i) {
+    const auto ii = static_cast<std::size_t>(i);
+    double a0 = 0, a1 = 0;
+    int k = outer[ii];
+    for (; k < lower_end[ii] && inner[static_cast<std::size_t>(k)] < lo; ++k)
+      a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
+    k = lower_end[ii] + 1;  // past the diagonal
+    const int end = outer[ii + 1];
+    for (; k + 1 < end; k += 2) {
+      a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
+      a1 += val[static_cast<std::size_t>(k) + 1] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k) + 1])];
+    }
+    if (k < end) a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
+    r[ii] = -(a0 + a1);
+  }
+}
 }  // namespace
+
+void AmgCg::pre_smooth_and_residual(Level& L) {
+  const int n = L.n;
+  const int blocks = n > kParallelRows ? kBlocks : 1;
+#pragma omp parallel for schedule(static) if (blocks > 1)
+  for (int t = 0; t < blocks; ++t) {
+    const int lo = static_cast<int>(static_cast<long>(n) * t / blocks);
+    const int hi = static_cast<int>(static_cast<long>(n) * (t + 1) / blocks);
+    gs_zero_range(lo, hi, L.outer, L.inner, L.lower_end, L.val, L.dinv, L.b, L.x);
+  }
+  // (the residual reads the other block's new values: after the sweeps' barrier)
+#pragma omp parallel for schedule(static) if (blocks > 1)
+  for (int t = 0; t < blocks; ++t) {
+    const int lo = static_cast<int>(static_cast<long>(n) * t / blocks);
+    const int hi = static_cast<int>(static_cast<long>(n) * (t + 1) / blocks);
+    residual_after_zero_range(lo, hi, L.outer, L.inner, L.lower_end, L.val, L.x, L.r);
+  }
+}
 
 void AmgCg::gs_sweep(Level& L, bool forward) {
   const int n = L.n;
@@ -74,10 +136,19 @@ void AmgCg::build_hierarchy(const SparseMatrix& A) {
     Level& L = levels_[l];
     L.dinv.resize(static_cast<std::size_t>(L.n));
     L.diag.resize(static_cast<std::size_t>(L.n));
+    L.lower_end.resize(static_cast<std::size_t>(L.n));
+    L.split = true;  // every row sorted and with its diagonal: the half-work pre-smoothing applies
     for (int i = 0; i < L.n; ++i) {
       double d = 0;
-      for (int k = L.outer[static_cast<std::size_t>(i)]; k < L.outer[static_cast<std::size_t>(i) + 1]; ++k)
-        if (L.inner[static_cast<std::size_t>(k)] == i) d = L.val[static_cast<std::size_t>(k)];
+      int at = -1, prev = -1;
+      for (int k = L.outer[static_cast<std::size_t>(i)]; k < L.outer[static_cast<std::size_t>(i) + 1]; ++k) {
+        const int j = L.inner[static_cast<std::size_t>(k)];
+        if (j == i) d = L.val[static_cast<std::size_t>(k)], at = k;
+        if (j <= prev) L.split = false;
+        prev = j;
+      }
+      if (at < 0) L.split = false;
+      L.lower_end[static_cast<std::size_t>(i)] = at;
       L.diag[static_cast<std::size_t>(i)] = d;
       L.dinv[static_cast<std::size_t>(i)] = d != 0 ? 1.0 / d : 1.0;
     }
@@ -178,6 +249,14 @@ bool AmgCg::coarsen(std::size_t l) {
         }
       }
     }
+    // Columns in increasing order (insertion sort: a coarse row has a few dozen entries), so
+    // that the coarse level too can be pre-smoothed from zero on its lower triangle.
+    for (std::size_t a = row_begin + 1; a < C.inner.size(); ++a) {
+      const int v = C.inner[a];
+      std::size_t b = a;
+      for (; b > row_begin && C.inner[b - 1] > v; --b) C.inner[b] = C.inner[b - 1];
+      C.inner[b] = v;
+    }
     for (std::size_t s = row_begin; s < C.inner.size(); ++s) C.val.push_back(accum_[static_cast<std::size_t>(C.inner[s])]);
     C.outer[static_cast<std::size_t>(I) + 1] = static_cast<int>(C.inner.size());
   }
@@ -203,13 +282,17 @@ void AmgCg::cycle(std::size_t l) {
     }
     return;
   }
-  std::fill(L.x.begin(), L.x.end(), 0.0);
-  gs_sweep(L, true);
+  if (L.split) {
+    pre_smooth_and_residual(L);
+  } else {
+    std::fill(L.x.begin(), L.x.end(), 0.0);
+    gs_sweep(L, true);
 #pragma omp parallel for schedule(static) if (L.n > kParallelRows)
-  for (std::size_t i = 0; i < n; ++i) {
-    double acc = L.b[i];
-    for (int k = L.outer[i]; k < L.outer[i + 1]; ++k) acc -= L.val[static_cast<std::size_t>(k)] * L.x[static_cast<std::size_t>(L.inner[static_cast<std::size_t>(k)])];
-    L.r[i] = acc;
+    for (std::size_t i = 0; i < n; ++i) {
+      double acc = L.b[i];
+      for (int k = L.outer[i]; k < L.outer[i + 1]; ++k) acc -= L.val[static_cast<std::size_t>(k)] * L.x[static_cast<std::size_t>(L.inner[static_cast<std::size_t>(k)])];
+      L.r[i] = acc;
+    }
   }
   Level& C = levels_[l + 1];
   std::fill(C.b.begin(), C.b.end(), 0.0);

@@ -13,7 +13,9 @@
 //   * piecewise-constant prolongation P, Galerkin coarse matrix A_c = Pᵀ A P;
 //   * coarsening until at most kCoarsest unknowns, solved exactly by dense Cholesky.
 // Cycle: one forward Gauss-Seidel sweep before and one backward sweep after the coarse
-// correction, so the preconditioner is symmetric positive definite, as CG requires. On large
+// correction, so the preconditioner is symmetric positive definite, as CG requires. The
+// forward sweep starts from zero, so it and the residual after it each need only half of
+// every row (pre_smooth_and_residual; rows are kept sorted by column on every level). On large
 // levels the sweeps are hybrid (Gauss-Seidel within each of kBlocks contiguous blocks of
 // cell-sorted rows, Jacobi between blocks, the blocks swept in parallel): still symmetric,
 // and the blocks do not depend on the thread count, so neither do the results.
@@ -47,8 +49,12 @@ class AmgCg final : public PressureSolver {
     std::vector<int> aggregate;     // coarse index of each row (to the next level)
     std::vector<double> x, b, r;    // cycle work vectors
     std::vector<double> frozen;     // x before a parallel sweep (hybrid Gauss-Seidel)
+    std::vector<int> lower_end;     // entry of each row's diagonal (rows sorted by column)
+    bool split = false;             // rows sorted, each with a diagonal (pre_smooth_and_residual)
   };
   void gs_sweep(Level& L, bool forward);
+  // The cycle's forward sweep from x = 0 and the residual after it, each on half the entries.
+  void pre_smooth_and_residual(Level& L);
   void build_hierarchy(const SparseMatrix& A);
   bool coarsen(std::size_t l);  // builds level l+1 from level l; false if it would not shrink
   void cycle(std::size_t l);    // approximately solves level l's system for its b into its x

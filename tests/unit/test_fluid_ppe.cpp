@@ -7,6 +7,8 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <random>
 
 using namespace scour::fluid;
@@ -170,6 +172,42 @@ TEST(fluid_ppe, auto_solver_picks_jacobi_for_small_and_multigrid_for_large_syste
     EXPECT_EQ(sa.iterations, se.iterations) << sys.A.rows() << " unknowns";
     EXPECT_EQ(xa, xe);
   }
+}
+
+// A system large enough for the multigrid's hybrid sweeps (two row blocks on the fine level,
+// kParallelRows) and the half-work pre-smoothing on every level: CG-AMG still gives CHOLMOD's
+// solution, in far fewer iterations than CG-Jacobi, and the same bits on one thread as on two.
+TEST(fluid_ppe, multigrid_on_a_large_system_agrees_with_cholmod_at_any_thread_count) {
+  const double l0 = 0.01;
+  Scene s = block(90, 80, l0, 9);
+  PpeSystem sys = assemble(s, l0);
+  ASSERT_GT(sys.A.rows(), 4000);  // AmgCg::kParallelRows
+  auto chol = make_pressure_solver({SolverType::Cholmod, 1e-10, 1});
+  Eigen::VectorXd x_chol = Eigen::VectorXd::Zero(sys.A.rows());
+  ASSERT_TRUE(chol->solve(sys.A, sys.b, x_chol).converged);
+  auto jac = make_pressure_solver({SolverType::CgJacobi, 1e-10, 100000});
+  Eigen::VectorXd x_jac = Eigen::VectorXd::Zero(sys.A.rows());
+  const SolveStats s_jac = jac->solve(sys.A, sys.b, x_jac);
+  const int saved = omp_get_max_threads();
+  Eigen::VectorXd first;
+  int first_iterations = 0;
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    auto amg = make_pressure_solver({SolverType::CgAmg, 1e-10, 10000});
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(sys.A.rows());
+    const SolveStats st = amg->solve(sys.A, sys.b, x);
+    ASSERT_TRUE(st.converged);
+    EXPECT_LT((x - x_chol).norm(), 1e-8 * x_chol.norm());
+    EXPECT_LT(st.iterations, s_jac.iterations / 4) << st.iterations << " against " << s_jac.iterations;
+    if (threads == 1) {
+      first = x;
+      first_iterations = st.iterations;
+    } else {
+      EXPECT_EQ(st.iterations, first_iterations);
+      EXPECT_EQ(x, first);
+    }
+  }
+  omp_set_num_threads(saved);
 }
 
 TEST(fluid_ppe, solver_parameters_are_validated) {
