@@ -124,6 +124,8 @@ void FluidSolver<D>::build_grid(const Particles<D>& p, bool skip_inactive) {
     }
   }
   const double cutoff = (params_.re_lap + params_.skin) * params_.spacing;
+  // The PND-radius operators get their own list, with the same skin (see list_within).
+  const double short_cutoff = (params_.re_pnd + params_.skin) * params_.spacing;
   // Dummy walls need no row of their own: no operator is evaluated at them.
   no_row_.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) no_row_[i] = p.kind[i] == Kind::Dummy;
@@ -180,9 +182,9 @@ void FluidSolver<D>::build_grid(const Particles<D>& p, bool skip_inactive) {
         ++last_inactive_;
       }
     }
-    grid_.build(std::span<const Vec<D>>(p.position), cutoff, lo, hi, skip_, no_row_);
+    grid_.build(std::span<const Vec<D>>(p.position), cutoff, lo, hi, skip_, no_row_, short_cutoff);
   } else {
-    grid_.build(std::span<const Vec<D>>(p.position), cutoff, lo, hi, {}, no_row_);
+    grid_.build(std::span<const Vec<D>>(p.position), cutoff, lo, hi, {}, no_row_, short_cutoff);
   }
   x_list_.assign(p.position.begin(), p.position.end());
   id_list_.assign(p.id.begin(), p.id.end());
@@ -247,6 +249,7 @@ int FluidSolver<D>::collide(Particles<D>& p, double dt) {
   const double l0 = params_.spacing;
   const double rc = params_.scheme.collision_distance * l0;
   const double rc2 = rc * rc;
+  const NeighbourList& near = list_within(rc);
   const double e = params_.scheme.collision_restitution;
   work_.resize(n);
   int collisions = 0;
@@ -256,7 +259,7 @@ int FluidSolver<D>::collide(Particles<D>& p, double dt) {
     Vec<D> du = Vec<D>::Zero();
     if (moving_[i]) {
       const double mi = density_[i];
-      for (int j : grid_.list().of(i)) {
+      for (int j : near.of(i)) {
         const Vec<D> rij = p.position[j] - p.position[i];
         const double r2 = rij.squaredNorm();
         if (r2 >= rc2 || r2 == 0.0) continue;
@@ -282,7 +285,7 @@ void FluidSolver<D>::detect_surface(const Particles<D>& p) {
   const bool by_count = mode != SurfaceDetection::Pnd;
   if (by_count) {
     count_.resize(n);
-    neighbour_count<D>(p.position, grid_.list(), params_.re_pnd * params_.spacing, count_);
+    neighbour_count<D>(p.position, list_within(params_.re_pnd * params_.spacing), params_.re_pnd * params_.spacing, count_);
   }
   const double count_limit = params_.count_beta * ref_pnd_.neighbours;
   for (std::size_t i = 0; i < n; ++i) {
@@ -326,6 +329,7 @@ void FluidSolver<D>::stabilise(Particles<D>& p, double dt) {
   const double d = params_.scheme.ds_distance * params_.spacing;
   const double d2 = d * d;
   const double kappa = params_.scheme.ds_relaxation;
+  const NeighbourList& near = list_within(d);
   work_.resize(n);
 #pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
@@ -333,7 +337,7 @@ void FluidSolver<D>::stabilise(Particles<D>& p, double dt) {
     Vec<D> du = Vec<D>::Zero();
     if (moving_[i]) {
       const double mi = density_[i];
-      for (int j : grid_.list().of(i)) {
+      for (int j : near.of(i)) {
         const Vec<D> rij = p.position[j] - p.position[i];
         const double r2 = rij.squaredNorm();
         if (r2 >= d2 || r2 == 0.0) continue;
@@ -362,7 +366,7 @@ void FluidSolver<D>::shift(Particles<D>& p) {
     const auto i = static_cast<std::size_t>(ii);
     std::uint8_t near = dirichlet_[i];
     if (!near && moving_[i])
-      for (int j : grid_.list().of(i))
+      for (int j : list_within(re).of(i))
         if (dirichlet_[j] && (p.position[j] - p.position[i]).squaredNorm() < re2) {
           near = 1;
           break;
@@ -443,7 +447,7 @@ void FluidSolver<D>::mark_pore_water(const Particles<D>& p) {
     if (p.kind[i] != Kind::Water) continue;
     double all = 0, solid = 0;
     bool grain = false;
-    for (int j : grid_.list().of(i)) {
+    for (int j : list_within(re).of(i)) {
       const auto jj = static_cast<std::size_t>(j);
       const double r2 = (p.position[jj] - p.position[i]).squaredNorm();
       if (r2 >= re2) continue;
@@ -500,7 +504,7 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
   }
 
   t0 = Clock::now();
-  particle_number_density<D>(p.position, grid_.list(), params_.re_pnd * l0, l0, p.pnd);
+  particle_number_density<D>(p.position, list_within(params_.re_pnd * l0), params_.re_pnd * l0, l0, p.pnd);
   detect_surface(p);
   // Driven particles (DEM grains): the pressure does not move them, so their own row has no
   // source; their pressure is the neighbours' (harmonic) mean. Their PND keeps its value.
@@ -534,7 +538,7 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
     // We evaluate n and Dn/Dt of the ECS terms at the predicted state (n*, u*) like HS.
     rate_.resize(n);
     extra_.resize(n);
-    pnd_rate<D>(p.position, grid_.list(), p.velocity, has_p_, params_.re_pnd * l0, l0, rate_);
+    pnd_rate<D>(p.position, list_within(params_.re_pnd * l0), p.velocity, has_p_, params_.re_pnd * l0, l0, rate_);
     const double n0 = ref_pnd_.n0;
     for (std::size_t i = 0; i < n; ++i) {
       const double err = (p.pnd[i] - n0) / n0;
@@ -548,7 +552,7 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
   std::span<const double> div;
   if (params_.scheme.source == Source::Mixed) {
     div_.resize(n);
-    divergence<D>(p.position, grid_.list(), p.velocity, has_p_, params_.re_pnd * l0, ref_pnd_.n0, l0, div_);
+    divergence<D>(p.position, list_within(params_.re_pnd * l0), p.velocity, has_p_, params_.re_pnd * l0, ref_pnd_.n0, l0, div_);
     if (any_driven)
       for (std::size_t i = 0; i < n; ++i)
         if ((p.flags[i] & flag::driven) || pore_[i]) div_[i] = 0.0;
@@ -589,7 +593,7 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
                                            (dirichlet_[i] ? flag::free_surface : 0));
     rep.surface += dirichlet_[i];
   }
-  gradient<D>(p.position, grid_.list(), p.pressure, has_p_, moving_, params_.re_pnd * l0,
+  gradient<D>(p.position, list_within(params_.re_pnd * l0), p.pressure, has_p_, moving_, params_.re_pnd * l0,
               ref_pnd_.n0, l0, params_.scheme.gradient, work_,
               params_.scheme.gradient_correction);
 #pragma omp parallel for schedule(static, kParticleChunk)

@@ -20,7 +20,7 @@ long NeighbourGrid<D>::cell_of(const Vec<D>& x) const {
 template <int D>
 void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec<D>& lo,
                              const Vec<D>& hi, std::span<const std::uint8_t> skip,
-                             std::span<const std::uint8_t> no_row) {
+                             std::span<const std::uint8_t> no_row, double short_cutoff) {
   if (!(cutoff > 0)) throw std::invalid_argument("neighbour grid: cutoff must be positive");
   cutoff_ = cutoff;
   lo_ = lo;
@@ -76,48 +76,67 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
     }
   };
 
+  has_short_ = short_cutoff > 0 && short_cutoff < cutoff;
+  short_cutoff_ = has_short_ ? short_cutoff : 0;
+  const double s2 = short_cutoff_ * short_cutoff_;
   count_.assign(n, 0);
+  short_count_.assign(n, 0);
 #pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (rowless(i)) continue;
     const Vec<D> xi = x[i];
-    int m = 0;
+    int m = 0, ms = 0;
     // A branch-free count (it vectorises); i itself is in one of the runs, at distance 0.
     for_each_run(i, [&](int lo, int hi) {
-      for (int s = lo; s < hi; ++s) m += (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm() < c2;
-    });
-    count_[i] = m - 1;
-  }
-  list_.offset.resize(n + 1);
-  list_.offset[0] = 0;
-  for (std::size_t i = 0; i < n; ++i) list_.offset[i + 1] = list_.offset[i] + count_[i];
-  list_.index.resize(static_cast<std::size_t>(list_.offset[n]));
-#pragma omp parallel for schedule(static, kParticleChunk)
-  for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    if (rowless(i)) continue;
-    const Vec<D> xi = x[i];
-    int w = list_.offset[i];
-    for_each_run(i, [&](int lo, int hi) {
       for (int s = lo; s < hi; ++s) {
-        const int j = sorted_[static_cast<std::size_t>(s)];
-        if ((sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm() < c2 && static_cast<std::size_t>(j) != i)
-          list_.index[static_cast<std::size_t>(w++)] = j;
+        const double d2 = (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm();
+        m += d2 < c2;
+        ms += d2 < s2;
       }
     });
-    // Sorted rows: the PPE matrix then needs no per-row sort, and memory is walked forward.
-    // Insertion sort: the store is kept in cell order (cell_order), and the cells are scanned
-    // in increasing index, so a row comes out nearly sorted and this is about one pass
-    // (std::sort took 2.7 % of a 5 mm dam-break run in perf).
-    int* const row = list_.index.data() + list_.offset[i];
-    const int len = w - list_.offset[i];
+    count_[i] = m - 1;
+    short_count_[i] = has_short_ ? ms - 1 : 0;
+  }
+  auto offsets = [n](NeighbourList& l, const std::vector<int>& count) {
+    l.offset.resize(n + 1);
+    l.offset[0] = 0;
+    for (std::size_t i = 0; i < n; ++i) l.offset[i + 1] = l.offset[i] + count[i];
+    l.index.resize(static_cast<std::size_t>(l.offset[n]));
+  };
+  offsets(list_, count_);
+  if (has_short_) offsets(short_, short_count_);
+  // Sorted rows: the PPE matrix then needs no per-row sort, and memory is walked forward.
+  // Insertion sort: the store is kept in cell order (cell_order), and the cells are scanned
+  // in increasing index, so a row comes out nearly sorted and this is about one pass
+  // (std::sort took 2.7 % of a 5 mm dam-break run in perf).
+  auto sort_row = [](int* row, int len) {
     for (int a = 1; a < len; ++a) {
       const int v = row[a];
       int b = a;
       for (; b > 0 && row[b - 1] > v; --b) row[b] = row[b - 1];
       row[b] = v;
     }
+  };
+#pragma omp parallel for schedule(static, kParticleChunk)
+  for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    if (rowless(i)) continue;
+    const Vec<D> xi = x[i];
+    int w = list_.offset[i];
+    int ws = has_short_ ? short_.offset[i] : 0;
+    for_each_run(i, [&](int lo, int hi) {
+      for (int s = lo; s < hi; ++s) {
+        const int j = sorted_[static_cast<std::size_t>(s)];
+        const double d2 = (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm();
+        if (d2 < c2 && static_cast<std::size_t>(j) != i) {
+          list_.index[static_cast<std::size_t>(w++)] = j;
+          if (has_short_ && d2 < s2) short_.index[static_cast<std::size_t>(ws++)] = j;
+        }
+      }
+    });
+    sort_row(list_.index.data() + list_.offset[i], w - list_.offset[i]);
+    if (has_short_) sort_row(short_.index.data() + short_.offset[i], ws - short_.offset[i]);
   }
 }
 

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <random>
-#include <set>
 
 using namespace scour::fluid;
 
@@ -20,21 +19,32 @@ void check_against_brute_force(std::size_t n, double cutoff, unsigned seed) {
   std::vector<std::uint8_t> skip(n, 0);
   for (std::size_t i = 0; i < n; i += 7) skip[i] = 1;
   NeighbourGrid<D> g;
-  g.build(std::span<const Vec<D>>(x), cutoff, Vec<D>::Zero(), Vec<D>::Ones(), skip);
-  std::size_t pairs = 0;
+  const double short_cutoff = 0.7 * cutoff;  // the short list (the PND radius's)
+  g.build(std::span<const Vec<D>>(x), cutoff, Vec<D>::Zero(), Vec<D>::Ones(), skip, {}, short_cutoff);
+  std::size_t pairs = 0, short_pairs = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    std::set<int> expect;
+    std::vector<int> expect, expect_short;  // increasing index order, as the rows must be
     if (!skip[i])
-      for (std::size_t j = 0; j < n; ++j)
-        if (j != i && !skip[j] && (x[j] - x[i]).squaredNorm() < cutoff * cutoff) expect.insert(static_cast<int>(j));
+      for (std::size_t j = 0; j < n; ++j) {
+        const double d2 = (x[j] - x[i]).squaredNorm();
+        if (j == i || skip[j]) continue;
+        if (d2 < cutoff * cutoff) expect.push_back(static_cast<int>(j));
+        if (d2 < short_cutoff * short_cutoff) expect_short.push_back(static_cast<int>(j));
+      }
     const auto got = g.list().of(i);
-    std::set<int> got_set(got.begin(), got.end());
-    ASSERT_EQ(got.size(), got_set.size()) << "duplicate neighbour of " << i;
-    ASSERT_EQ(got_set, expect) << "particle " << i;
+    ASSERT_EQ(std::vector<int>(got.begin(), got.end()), expect) << "particle " << i;
+    const auto got_short = g.short_list().of(i);
+    ASSERT_EQ(std::vector<int>(got_short.begin(), got_short.end()), expect_short) << "particle " << i;
     pairs += expect.size();
+    short_pairs += expect_short.size();
   }
   EXPECT_EQ(g.list().pairs(), pairs);
-  EXPECT_GT(pairs, n);  // the test is not vacuous
+  EXPECT_EQ(g.short_list().pairs(), short_pairs);
+  EXPECT_GT(short_pairs, n);  // the test is not vacuous
+  EXPECT_LT(short_pairs, pairs);
+  // Without a short cutoff the short list is the full one.
+  g.build(std::span<const Vec<D>>(x), cutoff, Vec<D>::Zero(), Vec<D>::Ones(), skip);
+  EXPECT_EQ(&g.short_list(), &g.list());
 }
 }  // namespace
 

@@ -112,6 +112,11 @@ class FluidSolver {
   // Whether the list of the last build still holds every pair within r_e at the current
   // positions (list_still_valid in fluid_solver.cpp says when).
   bool list_still_valid(const Particles<D>& p) const;
+  // The neighbour list that holds every pair closer than r (m) while the list is valid: the
+  // short one (built with (re_pnd + skin) l0) for r up to re_pnd l0, else the full one.
+  const NeighbourList& list_within(double r) const {
+    return r <= (grid_.short_cutoff() - params_.skin * params_.spacing) * (1 + 1e-12) ? grid_.short_list() : grid_.list();
+  }
   std::size_t last_inactive_ = 0;
   double inactive_sum_ = 0;
   long inactive_steps_ = 0;

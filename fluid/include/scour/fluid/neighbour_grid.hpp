@@ -28,11 +28,18 @@ class NeighbourGrid {
   // (dummy walls: they only add to their neighbours' PND).
   // Positions outside [lo, hi] are clamped into the border cells (the stability guard
   // stops a run long before that matters).
+  // With 0 < short_cutoff < cutoff it also builds short_list(): the pairs closer than
+  // short_cutoff, in the same order (the operators of a smaller radius then scan a third of
+  // the entries: r_e = 2.1 against 3.1 l0 plus the skin).
   void build(std::span<const Vec<D>> x, double cutoff, const Vec<D>& lo, const Vec<D>& hi,
-             std::span<const std::uint8_t> skip = {}, std::span<const std::uint8_t> no_row = {});
+             std::span<const std::uint8_t> skip = {}, std::span<const std::uint8_t> no_row = {},
+             double short_cutoff = 0);
 
   const NeighbourList& list() const { return list_; }
+  // The pairs closer than short_cutoff; the full list when the build had none.
+  const NeighbourList& short_list() const { return has_short_ ? short_ : list_; }
   double cutoff() const { return cutoff_; }
+  double short_cutoff() const { return has_short_ ? short_cutoff_ : cutoff_; }
 
   // Indices of the positions x ordered by the cell each lies in now, on this grid's cells
   // (for cache-friendly reordering of the store); ties keep index order. The positions, not
@@ -50,8 +57,10 @@ class NeighbourGrid {
   std::vector<int> cell_start_;   // counting-sort buckets (size cells + 1)
   std::vector<int> sorted_;       // particles by cell
   std::vector<Vec<D>> sorted_x_;  // their positions, in the same order (contiguous for the distance scans)
-  std::vector<int> count_;        // neighbours per particle
-  NeighbourList list_;
+  std::vector<int> count_, short_count_;  // neighbours per particle (within each cutoff)
+  NeighbourList list_, short_;
+  double short_cutoff_ = 0;
+  bool has_short_ = false;
 };
 
 extern template class NeighbourGrid<2>;
