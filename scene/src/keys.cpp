@@ -61,7 +61,7 @@ constexpr std::array kKeys{
   KeySpec{"fluid.shifting_coefficient", K::Number, "-", "preset", 0, 0.5, true, false, "", "alpha of the Fickian shift dr = -alpha l0^2 grad C, per step."},
   KeySpec{"fluid.shifting_max", K::Number, "spacing", "preset", 0, 0.5, true, false, "", "Cap on one particle's shift per step, in spacings."},
   KeySpec{"fluid.skip_inactive", K::Boolean, "-", "false", -inf, inf, false, false, "", "Leave wall, dummy and bed particles with no water or grain within two neighbour-grid cells out of the step's grid and operators (they cannot touch the flow); false keeps every particle in."},
-  KeySpec{"fluid.neighbour_skin", K::Number, "spacing", "0.5", 0, 2, true, false, "", "Extra neighbour-list radius that covers the motion within one step."},
+  KeySpec{"fluid.neighbour_skin", K::Number, "spacing", "0.5", 0, 2, true, false, "", "Extra neighbour-list radius: the list is kept, across steps, until some particle has moved by half of it."},
 
   KeySpec{"solver.type", K::String, "-", "\"auto\"", -inf, inf, false, false, "auto|cg-ic|cg-jacobi|cg-amg|cholmod", "Pressure solver: conjugate gradient (warm-started) with incomplete Cholesky, Jacobi or aggregation-multigrid (one V-cycle) preconditioner, or CHOLMOD direct; auto: cg-jacobi below 4000 unknowns, cg-amg from there (each step by its own size)."},
   KeySpec{"solver.tolerance", K::Number, "-", "1e-8", 0, 1, true, true, "", "Relative residual of the iterative solvers."},
