@@ -40,6 +40,19 @@ inline void gs_range(int lo, int hi, const std::vector<int>& outer, const std::v
     x[i] = (b[i] - (a0 + a1) + diag[i] * xi) * dinv[i];
   }
 }
+// a0 + sum over entries [k, end) of a_ij x_j, in two interleaved partial sums (the first
+// starting at a0).
+inline double add_products(double a0, int k, int end, const std::vector<int>& inner, const std::vector<double>& val,
+                           const std::vector<double>& x) {
+  double a1 = 0;
+  for (; k + 1 < end; k += 2) {
+    a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
+    a1 += val[static_cast<std::size_t>(k) + 1] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k) + 1])];
+  }
+  if (k < end) a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
+  return a0 + a1;
+}
+
 // The forward sweep of a V-cycle starts from x = 0, so the columns after the row (and, in a
 // hybrid sweep, those of other blocks: their frozen values are 0) multiply zeros. Only the
 // entries before the diagonal within the block are summed: half the work of a full sweep.
@@ -49,16 +62,10 @@ inline void gs_zero_range(int lo, int hi, const std::vector<int>& outer, const s
                           const std::vector<double>& dinv, const std::vector<double>& b, std::vector<double>& x) {
   for (int i = lo; i < hi; ++i) {
     const auto ii = static_cast<std::size_t>(i);
-    double a0 = 0, a1 = 0;
     int k = outer[ii];
     const int end = lower_end[ii];
     while (k < end && inner[static_cast<std::size_t>(k)] < lo) ++k;  // other blocks: zeros
-    for (; k + 1 < end; k += 2) {
-      a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
-      a1 += val[static_cast<std::size_t>(k) + 1] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k) + 1])];
-    }
-    if (k < end) a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
-    x[ii] = (b[ii] - (a0 + a1)) * dinv[ii];
+    x[ii] = (b[ii] - add_products(0.0, k, end, inner, val, x)) * dinv[ii];
   }
 }
 
@@ -70,18 +77,10 @@ inline void residual_after_zero_range(int lo, int hi, const std::vector<int>& ou
                                       const std::vector<double>& x, std::vector<double>& r) {
   for (int i = lo; i < hi; ++i) {
     const auto ii = static_cast<std::size_t>(i);
-    double a0 = 0, a1 = 0;
-    int k = outer[ii];
-    for (; k < lower_end[ii] && inner[static_cast<std::size_t>(k)] < lo; ++k)
-      a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
-    k = lower_end[ii] + 1;  // past the diagonal
-    const int end = outer[ii + 1];
-    for (; k + 1 < end; k += 2) {
-      a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
-      a1 += val[static_cast<std::size_t>(k) + 1] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k) + 1])];
-    }
-    if (k < end) a0 += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
-    r[ii] = -(a0 + a1);
+    double before = 0;  // columns before the block
+    for (int k = outer[ii]; k < lower_end[ii] && inner[static_cast<std::size_t>(k)] < lo; ++k)
+      before += val[static_cast<std::size_t>(k)] * x[static_cast<std::size_t>(inner[static_cast<std::size_t>(k)])];
+    r[ii] = -add_products(before, lower_end[ii] + 1, outer[ii + 1], inner, val, x);  // and past the diagonal
   }
 }
 }  // namespace

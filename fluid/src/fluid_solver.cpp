@@ -191,7 +191,6 @@ void FluidSolver<D>::build_grid(const Particles<D>& p, bool skip_inactive) {
   kind_list_.assign(p.kind.begin(), p.kind.end());
   flags_list_.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) flags_list_[i] = p.flags[i] & kListFlags;
-  list_skipped_ = skip_inactive;
 }
 
 // The list holds every pair closer than (r_e + skin) l0 at the build. It still holds every
@@ -206,16 +205,23 @@ void FluidSolver<D>::build_grid(const Particles<D>& p, bool skip_inactive) {
 template <int D>
 bool FluidSolver<D>::list_still_valid(const Particles<D>& p) const {
   const std::size_t n = p.size();
-  if (params_.skip_inactive || list_skipped_ || x_list_.size() != n) return false;
+  if (params_.skip_inactive || x_list_.size() != n) return false;
   if (!std::equal(p.id.begin(), p.id.end(), id_list_.begin())) return false;
   if (!std::equal(p.kind.begin(), p.kind.end(), kind_list_.begin())) return false;
   for (std::size_t i = 0; i < n; ++i)
     if ((p.flags[i] & kListFlags) != flags_list_[i]) return false;
+  return !moved_half_skin(p);
+}
+
+template <int D>
+bool FluidSolver<D>::moved_half_skin(const Particles<D>& p) const {
   const double half_skin = 0.5 * params_.skin * params_.spacing;
   const double limit2 = half_skin * half_skin;
-  for (std::size_t i = 0; i < n; ++i)
-    if (!((p.position[i] - x_list_[i]).squaredNorm() <= limit2)) return false;  // (a NaN too)
-  return true;
+  // A non-finite position does not count: no grid can be built on it, and check_state stops
+  // the step it came from.
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if ((p.position[i] - x_list_[i]).squaredNorm() > limit2) return true;
+  return false;
 }
 
 template <int D>
@@ -493,10 +499,7 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
   times_.explicit_forces += seconds_since(t0);
 
   // The list is valid at the predicted positions while no pair moved by more than the skin.
-  double moved2 = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (moving_[i]) moved2 = std::max(moved2, (p.position[i] - x_list_[i]).squaredNorm());
-  if (2.0 * std::sqrt(moved2) > params_.skin * l0) {
+  if (moved_half_skin(p)) {
     t0 = Clock::now();
     build_grid(p, params_.skip_inactive);
     ++rep.grid_builds;

@@ -10,8 +10,9 @@ template <int D>
 long NeighbourGrid<D>::cell_of(const Vec<D>& x) const {
   long c = 0;
   for (int a = D - 1; a >= 0; --a) {
-    long k = static_cast<long>(std::floor((x[a] - lo_[a]) / cutoff_));
-    k = std::clamp(k, 0L, dims_[a] - 1);
+    // Clamped in floating point, before the conversion (a NaN goes to cell 0, not to UB).
+    const double f = std::floor((x[a] - lo_[a]) / cutoff_);
+    const long k = f > 0 ? static_cast<long>(std::min(f, static_cast<double>(dims_[a] - 1))) : 0L;
     c = c * dims_[a] + k;
   }
   return c;
@@ -77,8 +78,7 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   };
 
   has_short_ = short_cutoff > 0 && short_cutoff < cutoff;
-  short_cutoff_ = has_short_ ? short_cutoff : 0;
-  const double s2 = short_cutoff_ * short_cutoff_;
+  const double s2 = has_short_ ? short_cutoff * short_cutoff : 0.0;
   count_.assign(n, 0);
   short_count_.assign(n, 0);
 #pragma omp parallel for schedule(static, kParticleChunk)

@@ -112,10 +112,12 @@ class FluidSolver {
   // Whether the list of the last build still holds every pair within r_e at the current
   // positions (list_still_valid in fluid_solver.cpp says when).
   bool list_still_valid(const Particles<D>& p) const;
+  // Some particle has moved by more than half the skin since the last build.
+  bool moved_half_skin(const Particles<D>& p) const;
   // The neighbour list that holds every pair closer than r (m) while the list is valid: the
   // short one (built with (re_pnd + skin) l0) for r up to re_pnd l0, else the full one.
   const NeighbourList& list_within(double r) const {
-    return r <= (grid_.short_cutoff() - params_.skin * params_.spacing) * (1 + 1e-12) ? grid_.short_list() : grid_.list();
+    return r <= params_.re_pnd * params_.spacing ? grid_.short_list() : grid_.list();
   }
   std::size_t last_inactive_ = 0;
   double inactive_sum_ = 0;
@@ -142,7 +144,6 @@ class FluidSolver {
   std::vector<std::int64_t> id_list_;
   std::vector<Kind> kind_list_;
   std::vector<std::uint8_t> flags_list_;
-  bool list_skipped_ = false;  // built with skip_inactive
   std::vector<Vec<D>> work_, shift_;
   std::vector<double> density_, div_, rate_, extra_, pnd_source_;
   std::vector<std::uint8_t> pore_;  // dem mode: water in the pores of a grain deposit (mark_pore_water)

@@ -39,7 +39,6 @@ class NeighbourGrid {
   // The pairs closer than short_cutoff; the full list when the build had none.
   const NeighbourList& short_list() const { return has_short_ ? short_ : list_; }
   double cutoff() const { return cutoff_; }
-  double short_cutoff() const { return has_short_ ? short_cutoff_ : cutoff_; }
 
   // Indices of the positions x ordered by the cell each lies in now, on this grid's cells
   // (for cache-friendly reordering of the store); ties keep index order. The positions, not
@@ -59,7 +58,6 @@ class NeighbourGrid {
   std::vector<Vec<D>> sorted_x_;  // their positions, in the same order (contiguous for the distance scans)
   std::vector<int> count_, short_count_;  // neighbours per particle (within each cutoff)
   NeighbourList list_, short_;
-  double short_cutoff_ = 0;
   bool has_short_ = false;
 };
 
