@@ -320,6 +320,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
       .set("solver", std::string(c.fluid.solver.type == fluid::SolverType::Cholmod ? "cholmod"
                                  : c.fluid.solver.type == fluid::SolverType::CgJacobi ? "cg-jacobi"
                                  : c.fluid.solver.type == fluid::SolverType::CgAmg    ? "cg-amg"
+                                 : c.fluid.solver.type == fluid::SolverType::CgSsor   ? "cg-ssor"
                                  : c.fluid.solver.type == fluid::SolverType::Auto     ? "auto"
                                                                                       : "cg-ic"))
       .set("mean_ppe_iterations", sim.steps() ? double(total_iterations) / sim.steps() : 0.0)

@@ -18,9 +18,9 @@ it imports no numpy for that reason); rows at or below it have peak_rss_exact = 
            (10 mm, 1 s), seawall backwash at 10 mm in pickup and in dem mode, full 10 s
            (about 5 min each on 2 threads).                     -> perf_phases.csv
   scaling  dam break at l0 = 5, 2.5, 1.6, 1.1, 0.7 mm (about 4.5e3 .. 1.7e5 particles), the
-           first 0.03 s (some tens of steps), threads 1 and 2, solvers cg-jacobi and cg-amg:
+           first 0.03 s (some tens of steps), threads 1 and 2, solvers cg-jacobi, cg-ssor, cg-amg:
            µs per particle-step, solve share, iterations, kB per particle. -> perf_scaling.csv
-  solvers  cg-jacobi, cg-ic, cholmod, cg-amg end to end on the dam break at 5, 2.5 and
+  solvers  cg-jacobi, cg-ssor, cg-ic, cholmod, cg-amg end to end on the dam break at 5, 2.5 and
            1.6 mm (first 0.05 s), 2 threads; `fastest` marks the quickest solver of each size
            and thread count (what picks the default by size).  -> perf_solvers.csv
   skips    dam break 5 mm with fluid.skip_inactive = false and true, seawall in pickup mode
@@ -260,14 +260,14 @@ def scaling_jobs(a, threads):
         l0s = a.scaling_l0
     end = "0.005" if a.quick else "0.03"
     return [dam_break_job("scaling", l0, solver, end, t)
-            for l0 in l0s for solver in ("cg-jacobi", "cg-amg") for t in threads]
+            for l0 in l0s for solver in ("cg-jacobi", "cg-ssor", "cg-amg") for t in threads]
 
 
 SCALING_COLS = [("label", 26), ("threads", 3), ("particles", 7), ("steps", 5), ("wall_s", 8),
                 ("us_per_particle_step", 7), ("solve_share", 6), ("mean_ppe_iterations", 6), ("peak_rss_kb", 8),
                 ("kb_per_particle", 6)]
 
-SOLVERS = ["cg-jacobi", "cg-ic", "cholmod", "cg-amg"]
+SOLVERS = ["cg-jacobi", "cg-ssor", "cg-ic", "cholmod", "cg-amg"]
 SOLVER_L0 = [0.005, 0.0025, 0.0016]
 
 

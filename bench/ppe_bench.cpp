@@ -1,4 +1,4 @@
-// PPE solver comparison (issue: speed): CG-Jacobi, CG-IC and CHOLMOD on MPS pressure systems of
+// PPE solver comparison (issue: speed): CG-Jacobi, CG-SSOR, CG-IC, CG-AMG and CHOLMOD on MPS pressure systems of
 // growing size, cold and warm-started, at 1 and all threads. Writes CSV to stdout.
 //
 //   build/bench/ppe_bench > docs/figures/ppe_bench.csv
@@ -57,12 +57,12 @@ PpeSystem make_system(int side, double l0) {
 int main() {
   std::printf("unknowns,nnz,solver,threads,start,setup_and_solve_ms,iterations,residual\n");
   const int max_threads = omp_get_max_threads();
-  for (int side : {70, 110, 200, 400}) {
+  for (int side : {60, 110, 200, 400}) {
     PpeSystem sys = make_system(side, 0.01);
-    const char* names[] = {"cg-jacobi", "cg-ic", "cholmod", "cg-amg"};
+    const char* names[] = {"cg-jacobi", "cg-ic", "cholmod", "cg-amg", "cg-ssor"};
     const SolverType types[] = {SolverType::CgJacobi, SolverType::CgIncompleteCholesky, SolverType::Cholmod,
-                                SolverType::CgAmg};
-    for (int s = 0; s < 4; ++s) {
+                                SolverType::CgAmg, SolverType::CgSsor};
+    for (int s = 0; s < 5; ++s) {
       if (types[s] == SolverType::Cholmod && side > 200) continue;
       for (int threads : {1, max_threads}) {
         omp_set_num_threads(threads);

@@ -6,6 +6,7 @@ add_library(scour_fluid
   src/ppe.cpp
   src/pressure_solver.cpp
   src/amg_cg.cpp
+  src/ssor_cg.cpp
   src/fluid_solver.cpp)
 add_library(scour::fluid ALIAS scour_fluid)
 target_include_directories(scour_fluid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

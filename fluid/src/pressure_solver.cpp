@@ -1,6 +1,8 @@
 #include "scour/fluid/pressure_solver.hpp"
 
 #include "amg_cg.hpp"
+#include "cg_common.hpp"
+#include "ssor_cg.hpp"
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/IterativeLinearSolvers>
@@ -71,29 +73,12 @@ class JacobiCg final : public PressureSolver {
     part_a_.resize(static_cast<std::size_t>(chunks));
     part_b_.resize(static_cast<std::size_t>(chunks));
     part_c_.resize(static_cast<std::size_t>(chunks));
-    // Sums of the per-chunk partials, in chunk order.
-    auto total = [](const std::vector<double>& part) {
-      double s = 0;
-      for (double v : part) s += v;
-      return s;
-    };
+    using cg::total;
     const int* outer = A.outerIndexPtr();
     const int* inner = A.innerIndexPtr();
     const double* val = A.valuePtr();
-    // Two interleaved partial sums: one sum's chain of dependent additions made the row's
-    // ~29 products latency-bound (perf: the add of the previous product waited every step).
     auto row_dot = [&](Eigen::Index i, const auto& v) {
-      double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
-      int k = outer[i];
-      const int end = outer[i + 1];
-      for (; k + 3 < end; k += 4) {
-        a0 += val[k] * v[inner[k]];
-        a1 += val[k + 1] * v[inner[k + 1]];
-        a2 += val[k + 2] * v[inner[k + 2]];
-        a3 += val[k + 3] * v[inner[k + 3]];
-      }
-      for (; k < end; ++k) a0 += val[k] * v[inner[k]];
-      return (a0 + a1) + (a2 + a3);
+      return cg::products(inner, val, outer[i], outer[i + 1], v.data());
     };
     // One OpenMP team for the whole solve (not one per loop): an iteration costs three
     // barriers, not three fork/joins. Each thread sums the chunk partials itself, in chunk
@@ -175,14 +160,7 @@ class JacobiCg final : public PressureSolver {
         it = my_it;
       }
     }
-    if (bb == 0) {
-      x.setZero();
-      return s;
-    }
-    s.iterations = it;
-    s.residual = std::sqrt(rr / bb);
-    s.converged = rr <= tol2 && std::isfinite(rr);
-    return s;
+    return cg::finish(bb, rr, tol2, it, x);
   }
   std::string_view name() const override { return "cg-jacobi"; }
 
@@ -227,7 +205,7 @@ class AutoSolver final : public PressureSolver {
   std::string_view name() const override { return "auto"; }
 
  private:
-  JacobiCg small_;
+  SsorCg small_;
   AmgCg large_;
 };
 
@@ -245,6 +223,8 @@ std::unique_ptr<PressureSolver> make_pressure_solver(const SolverParams& p) {
       return std::make_unique<CholmodSolver>();
     case SolverType::CgAmg:
       return std::make_unique<AmgCg>(p);
+    case SolverType::CgSsor:
+      return std::make_unique<SsorCg>(p);
     case SolverType::Auto:
       return std::make_unique<AutoSolver>(p);
   }

@@ -448,6 +448,7 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   c.fluid.solver.type = type == "cholmod"     ? fluid::SolverType::Cholmod
                         : type == "cg-jacobi" ? fluid::SolverType::CgJacobi
                         : type == "cg-amg"    ? fluid::SolverType::CgAmg
+                        : type == "cg-ssor"   ? fluid::SolverType::CgSsor
                         : type == "auto"      ? fluid::SolverType::Auto
                                               : fluid::SolverType::CgIncompleteCholesky;
   c.fluid.solver.tolerance = s.number("tolerance");

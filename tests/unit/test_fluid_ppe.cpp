@@ -59,6 +59,32 @@ PpeSystem assemble(Scene& s, double l0) {
   return sys;
 }
 
+
+// Solves sys with a solver of the given type on one and on two OpenMP threads: converged both
+// times, the same iterations and the same bits. Returns the one-thread result.
+struct ThreadedSolve {
+  SolveStats stats;
+  Eigen::VectorXd x;
+};
+ThreadedSolve solve_on_one_and_two_threads(SolverType type, const PpeSystem& sys, double tol) {
+  const int saved = omp_get_max_threads();
+  ThreadedSolve first;
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    auto solver = make_pressure_solver({type, tol, 100000});
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(sys.A.rows());
+    const SolveStats st = solver->solve(sys.A, sys.b, x);
+    EXPECT_TRUE(st.converged) << threads << " threads";
+    if (threads == 1) {
+      first = {st, x};
+    } else {
+      EXPECT_EQ(st.iterations, first.stats.iterations);
+      EXPECT_EQ(x, first.x);
+    }
+  }
+  omp_set_num_threads(saved);
+  return first;
+}
 }  // namespace
 
 TEST(fluid_ppe, matrix_is_symmetric_positive_definite) {
@@ -155,9 +181,9 @@ TEST(fluid_ppe, cholmod_and_cg_agree) {
   EXPECT_LT(s_warm.iterations, s_jac.iterations / 4 + 1);
 }
 
-// solver.type = auto: a system below kAutoAmgUnknowns goes to CG-Jacobi, a larger one to
+// solver.type = auto: a system below kAutoAmgUnknowns goes to CG-SSOR, a larger one to
 // CG-AMG, bit for bit (same iterations, same solution) as the solver it picked.
-TEST(fluid_ppe, auto_solver_picks_jacobi_for_small_and_multigrid_for_large_systems) {
+TEST(fluid_ppe, auto_solver_picks_ssor_for_small_and_multigrid_for_large_systems) {
   const double l0 = 0.01;
   for (const int side : {40, 80}) {  // 1 560 and 6 320 unknowns
     Scene s = block(side, side, l0, 3);
@@ -165,7 +191,7 @@ TEST(fluid_ppe, auto_solver_picks_jacobi_for_small_and_multigrid_for_large_syste
     const bool large = sys.A.rows() >= kAutoAmgUnknowns;
     ASSERT_EQ(large, side == 80) << sys.A.rows();
     auto automatic = make_pressure_solver({SolverType::Auto, 1e-8, 10000});
-    auto expected = make_pressure_solver({large ? SolverType::CgAmg : SolverType::CgJacobi, 1e-8, 10000});
+    auto expected = make_pressure_solver({large ? SolverType::CgAmg : SolverType::CgSsor, 1e-8, 10000});
     Eigen::VectorXd xa = Eigen::VectorXd::Zero(sys.A.rows()), xe = xa;
     const SolveStats sa = automatic->solve(sys.A, sys.b, xa), se = expected->solve(sys.A, sys.b, xe);
     ASSERT_TRUE(sa.converged);
@@ -188,29 +214,90 @@ TEST(fluid_ppe, multigrid_on_a_large_system_agrees_with_cholmod_at_any_thread_co
   auto jac = make_pressure_solver({SolverType::CgJacobi, 1e-10, 100000});
   Eigen::VectorXd x_jac = Eigen::VectorXd::Zero(sys.A.rows());
   const SolveStats s_jac = jac->solve(sys.A, sys.b, x_jac);
-  const int saved = omp_get_max_threads();
-  Eigen::VectorXd first;
-  int first_iterations = 0;
-  for (const int threads : {1, 2}) {
-    omp_set_num_threads(threads);
-    auto amg = make_pressure_solver({SolverType::CgAmg, 1e-10, 10000});
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(sys.A.rows());
-    const SolveStats st = amg->solve(sys.A, sys.b, x);
-    ASSERT_TRUE(st.converged);
-    EXPECT_LT((x - x_chol).norm(), 1e-8 * x_chol.norm());
-    EXPECT_LT(st.iterations, s_jac.iterations / 4) << st.iterations << " against " << s_jac.iterations;
-    if (threads == 1) {
-      first = x;
-      first_iterations = st.iterations;
-    } else {
-      EXPECT_EQ(st.iterations, first_iterations);
-      EXPECT_EQ(x, first);
-    }
-  }
-  omp_set_num_threads(saved);
+  const ThreadedSolve amg = solve_on_one_and_two_threads(SolverType::CgAmg, sys, 1e-10);
+  EXPECT_LT((amg.x - x_chol).norm(), 1e-8 * x_chol.norm());
+  EXPECT_LT(amg.stats.iterations, s_jac.iterations / 4) << amg.stats.iterations << " against " << s_jac.iterations;
 }
 
 TEST(fluid_ppe, solver_parameters_are_validated) {
   EXPECT_THROW(make_pressure_solver({SolverType::CgJacobi, 0.0, 10}), std::invalid_argument);
   EXPECT_THROW(make_pressure_solver({SolverType::CgJacobi, 1e-8, 0}), std::invalid_argument);
+}
+
+// Block-SSOR CG in Eisenstat's form: CHOLMOD's solution, a true residual |b - Ax| within the
+// tolerance (the solver sums it only near convergence; here it is recomputed from scratch),
+// fewer than half of CG-Jacobi's iterations, and the same bits on one thread as on two, on a
+// system large enough for two row blocks (SsorCg::kParallelRows).
+TEST(fluid_ppe, ssor_cg_agrees_with_cholmod_in_fewer_iterations_at_any_thread_count) {
+  const double l0 = 0.01;
+  for (const int side : {30, 70}) {  // one block (870 unknowns), two blocks (4 830)
+    SCOPED_TRACE(side);
+    Scene s = block(side, side, l0, 13);
+    PpeSystem sys = assemble(s, l0);
+    const double tol = 1e-10;
+    auto chol = make_pressure_solver({SolverType::Cholmod, tol, 1});
+    Eigen::VectorXd x_chol = Eigen::VectorXd::Zero(sys.A.rows());
+    ASSERT_TRUE(chol->solve(sys.A, sys.b, x_chol).converged);
+    auto jac = make_pressure_solver({SolverType::CgJacobi, tol, 100000});
+    Eigen::VectorXd x_jac = Eigen::VectorXd::Zero(sys.A.rows());
+    const SolveStats s_jac = jac->solve(sys.A, sys.b, x_jac);
+    const ThreadedSolve ssor = solve_on_one_and_two_threads(SolverType::CgSsor, sys, tol);
+    EXPECT_LE((sys.b - sys.A * ssor.x).norm(), 1.05 * tol * sys.b.norm());
+    EXPECT_LT((ssor.x - x_chol).norm(), 1e-8 * x_chol.norm());
+    EXPECT_LT(ssor.stats.iterations, s_jac.iterations / 2) << ssor.stats.iterations << " against " << s_jac.iterations;
+    EXPECT_EQ(make_pressure_solver({SolverType::CgSsor, tol, 10})->name(), "cg-ssor");
+  }
+}
+
+// Warm-started, as in a run: a sequence of right-hand sides drifting by 1 % a solve. Each
+// result meets |b - Ax| <= tol |b| (checked here from scratch), a start at the solution
+// takes no iteration, and the warm starts take fewer iterations than the cold one.
+TEST(fluid_ppe, ssor_cg_warm_starts_meet_the_tolerance) {
+  const double l0 = 0.01;
+  Scene s = block(60, 50, l0, 17);
+  PpeSystem sys = assemble(s, l0);
+  const double tol = 1e-8;
+  auto ssor = make_pressure_solver({SolverType::CgSsor, tol, 100000});
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(sys.A.rows());
+  Eigen::VectorXd b = sys.b;
+  const SolveStats cold = ssor->solve(sys.A, b, x);
+  ASSERT_TRUE(cold.converged);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.99, 1.01);
+  for (int k = 0; k < 5; ++k) {
+    for (Eigen::Index i = 0; i < b.size(); ++i) b[i] *= u(rng);
+    const SolveStats st = ssor->solve(sys.A, b, x);
+    ASSERT_TRUE(st.converged);
+    EXPECT_LE((b - sys.A * x).norm(), tol * b.norm()) << "solve " << k;
+    EXPECT_LT(st.iterations, cold.iterations) << "solve " << k;
+  }
+  const SolveStats again = ssor->solve(sys.A, b, x);
+  EXPECT_LE(again.iterations, 1);
+}
+
+// A matrix the sweeps cannot use (a row whose columns are not in increasing order; never one
+// that assemble_ppe makes) goes to the CG-Jacobi fallback: its result bit for bit, and the
+// system's solution.
+TEST(fluid_ppe, ssor_cg_falls_back_to_jacobi_on_unsorted_rows) {
+  const double l0 = 0.01;
+  Scene s = block(20, 20, l0, 19);
+  PpeSystem sys = assemble(s, l0);
+  SparseMatrix A = sys.A;
+  const int row = 50;  // swap the first two entries of a row: same matrix, other storage order
+  int* inner = A.innerIndexPtr();
+  double* val = A.valuePtr();
+  const int k = A.outerIndexPtr()[row];
+  ASSERT_GT(A.outerIndexPtr()[row + 1] - k, 2);
+  std::swap(inner[k], inner[k + 1]);
+  std::swap(val[k], val[k + 1]);
+  const double tol = 1e-10;
+  auto ssor = make_pressure_solver({SolverType::CgSsor, tol, 100000});
+  auto jac = make_pressure_solver({SolverType::CgJacobi, tol, 100000});
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(A.rows()), xj = x;
+  const SolveStats st = ssor->solve(A, sys.b, x);
+  const SolveStats sj = jac->solve(A, sys.b, xj);
+  ASSERT_TRUE(st.converged);
+  EXPECT_EQ(st.iterations, sj.iterations);  // CG-Jacobi's own result, bit for bit
+  EXPECT_EQ(x, xj);
+  EXPECT_LE((sys.b - sys.A * x).norm(), tol * sys.b.norm());
 }

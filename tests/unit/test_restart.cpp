@@ -118,7 +118,7 @@ TEST(restart, fluid_dam_break_resumed_is_bit_identical) {
 // the size where the solvers go parallel). A run stopped on two threads and resumed on one
 // ends the same as well.
 TEST(restart, results_do_not_depend_on_the_thread_count) {
-  for (const std::string solver : {"cg-jacobi", "cg-amg"}) {
+  for (const std::string solver : {"cg-jacobi", "cg-ssor", "cg-amg"}) {
     SCOPED_TRACE(solver);
     const std::string c = case_file("dam_break.toml").string() + " --quiet --set particles.spacing=0.004" +
                           " --set time.end=0.012 --set output.snapshot_interval=0.004 --set solver.type=" + solver;

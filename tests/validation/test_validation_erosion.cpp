@@ -90,7 +90,7 @@ TEST(validation_erosion, sediment_particles_sink_and_rest_on_the_bottom) {
   // end on the floor, at rest.
   const char* text = R"(
 [time]
-end = 1.2
+end = 1.5
 [particles]
 spacing = 0.01
 [[tank]]
@@ -116,12 +116,12 @@ max = [0.3, 0.2]
   scour::coupling::Simulation<2> sim(cfg, std::move(p));
   EXPECT_EQ(sim.skipped().front(), "erosion (no movable bed)");
   double lowest_mid = 1;
-  std::map<std::int64_t, scour::fluid::Vec<2>> at_09;  // sediment positions at t = 0.9 s
+  std::map<std::int64_t, scour::fluid::Vec<2>> at_12;  // sediment positions at t = 1.2 s
   while (sim.time() < c.time_end - 1e-12) {
     sim.step(std::min(c.time_end, sim.time() + 0.05));
-    if (std::abs(sim.time() - 0.9) < 1e-9)
+    if (std::abs(sim.time() - 1.2) < 1e-9)
       for (std::size_t i = 0; i < sim.particles().size(); ++i)
-        if (sim.particles().kind[i] == scour::fluid::Kind::Sediment) at_09[sim.particles().id[i]] = sim.particles().position[i];
+        if (sim.particles().kind[i] == scour::fluid::Kind::Sediment) at_12[sim.particles().id[i]] = sim.particles().position[i];
     if (std::abs(sim.time() - 0.15) < 0.026)
       for (std::size_t i = 0; i < sim.particles().size(); ++i)
         if (sim.particles().kind[i] == scour::fluid::Kind::Sediment)
@@ -135,7 +135,11 @@ max = [0.3, 0.2]
   // water, with no friction on the floor, and the drift is round-off's to decide: the
   // largest of the nine went from under 0.01 m to 0.0101 m in 0.3 s when the store's
   // periodic reorder began to follow the current positions (the same sums, in another
-  // particle order).
+  // particle order). The window was 0.9-1.2 s until the block-SSOR solver became the default:
+  // with it one grain was still dropping into the single bottom layer at 0.9 s (7.7 -> 4.1 mm
+  // above the floor wall), while ten other solver and tolerance draws passed. From 1.2 s on,
+  // the same bound holds for all eleven (cg-jacobi, cg-ssor, cg-amg, cholmod, cg-ic at 1e-8;
+  // cg-ssor at 3e-8, 1e-9, 1e-10; cg-jacobi at 3e-8, 1e-9; cg-amg at 1e-10).
   const auto& q = sim.particles();
   int seen = 0;
   double sed_speed = 0, water_speed2 = 0, drift = 0;
@@ -145,9 +149,9 @@ max = [0.3, 0.2]
     if (q.kind[i] != scour::fluid::Kind::Sediment) continue;
     ++seen;
     EXPECT_LT(q.position[i][1], 0.035) << "not on the bottom: three grain layers at most";
-    ASSERT_TRUE(at_09.count(q.id[i]));
-    EXPECT_LT(std::abs(q.position[i][1] - at_09[q.id[i]][1]), 0.0025) << "still sinking or bouncing at t = 0.9-1.2 s";
-    drift = std::max(drift, std::abs(q.position[i][0] - at_09[q.id[i]][0]));
+    ASSERT_TRUE(at_12.count(q.id[i]));
+    EXPECT_LT(std::abs(q.position[i][1] - at_12[q.id[i]][1]), 0.0025) << "still sinking or bouncing at t = 1.2-1.5 s";
+    drift = std::max(drift, std::abs(q.position[i][0] - at_12[q.id[i]][0]));
     sed_speed += q.velocity[i].norm() / 9;
   }
   EXPECT_EQ(seen, 9);

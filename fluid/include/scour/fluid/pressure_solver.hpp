@@ -7,9 +7,9 @@
 
 namespace scour::fluid {
 
-// Auto: CG-Jacobi below kAutoAmgUnknowns unknowns, CG-AMG from there on (chosen per solve;
+// Auto: CG-SSOR below kAutoAmgUnknowns unknowns, CG-AMG from there on (chosen per solve;
 // docs/performance.md "Pressure solver by size" has the measurements behind the threshold).
-enum class SolverType { CgIncompleteCholesky, CgJacobi, Cholmod, CgAmg, Auto };
+enum class SolverType { CgIncompleteCholesky, CgJacobi, Cholmod, CgAmg, CgSsor, Auto };
 inline constexpr long kAutoAmgUnknowns = 4000;
 
 struct SolverParams {

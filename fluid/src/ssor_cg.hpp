@@ -1,0 +1,60 @@
+#pragma once
+// Conjugate gradient preconditioned by block symmetric successive over-relaxation (SSOR), in
+// Eisenstat's form: an iteration costs about one product with the matrix, as CG-Jacobi's
+// does, but needs fewer iterations.
+//
+// Why: CG-Jacobi's iterations were 59 % of a 5 mm dam-break step (120 a step); multigrid's
+// V-cycle costs four products per iteration and did not pay below a few thousand unknowns.
+//
+// Splitting. Rows are cut into kBlocks contiguous blocks (one at fewer than kParallelRows
+// rows); L~ is the strictly lower part of A inside the blocks, E the entries between blocks,
+// D the diagonal, W = D / omega and L1 = W + L~. Then A = L1 + L1^T + K + E with
+// K = D - 2W, and the preconditioner is M = L1 W^-1 L1^T (block SSOR: Gauss-Seidel inside a
+// block, Jacobi between blocks; symmetric positive definite for 0 < omega < 2).
+//
+// Eisenstat (1981): CG on A^ = L1^-1 A L1^-T with the diagonal preconditioner W gives the
+// iterates of CG on A with M, and A^ v = t + L1^-1 (v + K t + E t) with t = L1^-T v: one
+// backward and one forward triangular sweep, each over half of every row. x is updated from
+// t directly (x = L1^-T x^), and the true residual r = L1 r^ is summed in the forward sweep
+// on the same entries (once near convergence), so convergence is |b - Ax| <= tol |b| as for
+// the other solvers.
+//
+// The blocks do not depend on the thread count, and their partial sums are added in block
+// order: the same bits on one thread as on many. All buffers only grow.
+#include "scour/fluid/pressure_solver.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace scour::fluid {
+
+class SsorCg final : public PressureSolver {
+ public:
+  explicit SsorCg(const SolverParams& p) : tol_(p.tolerance), max_it_(p.max_iterations) {}
+  SolveStats solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
+  std::string_view name() const override { return "cg-ssor"; }
+
+  static constexpr double kOmega = 1.5;
+  // The true residual costs a third of an iteration; it is summed only once |r|^2, predicted
+  // from r^ . z^ (= r M^-1 r) and their ratio when last summed, is within this factor of the
+  // tolerance, and from then on every iteration.
+  static constexpr double kCheckMargin = 100.0;
+  static constexpr int kBlocks = 2;           // row blocks (= the cores we target)
+  static constexpr int kParallelRows = 2048;  // fewer rows: one block, one thread
+
+ private:
+  // Positions in each row (rows sorted by column): the first entry inside the row's block,
+  // the diagonal, the first entry past the block.
+  std::vector<int> in_lo_, diag_at_, in_hi_;
+  std::vector<double> w_, winv_, k_;  // W, W^-1, K = D - 2W
+  std::vector<double> r_, rh_, zh_, ph_, t_, u_;
+  std::vector<double> part_a_, part_b_, part_c_;  // per-block partial sums
+  std::vector<unsigned char> ok_;                 // per block: rows sorted, diagonal > 0
+  // For a matrix whose rows are not sorted or lack a positive diagonal (never one assembled
+  // by assemble_ppe): CG-Jacobi, made on first need.
+  std::unique_ptr<PressureSolver> fallback_;
+  double tol_;
+  int max_it_;
+};
+
+}  // namespace scour::fluid
