@@ -317,12 +317,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
       .set("threads_mode", std::string(opt.governor->adaptive() ? "auto" : "fixed"))
       .set("mean_threads", opt.governor->mean_threads())
       .set("thread_changes", opt.governor->changes())
-      .set("solver", std::string(c.fluid.solver.type == fluid::SolverType::Cholmod ? "cholmod"
-                                 : c.fluid.solver.type == fluid::SolverType::CgJacobi ? "cg-jacobi"
-                                 : c.fluid.solver.type == fluid::SolverType::CgAmg    ? "cg-amg"
-                                 : c.fluid.solver.type == fluid::SolverType::CgSsor   ? "cg-ssor"
-                                 : c.fluid.solver.type == fluid::SolverType::Auto     ? "auto"
-                                                                                      : "cg-ic"))
+      .set("solver", std::string(fluid::solver_type_name(c.fluid.solver.type)))
       .set("mean_ppe_iterations", sim.steps() ? double(total_iterations) / sim.steps() : 0.0)
       .set("phase_seconds", phases)
       .set("dt_limits", limits)

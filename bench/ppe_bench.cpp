@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <string>
 
 using namespace scour::fluid;
 
@@ -59,7 +60,6 @@ int main() {
   const int max_threads = omp_get_max_threads();
   for (int side : {60, 110, 200, 400}) {
     PpeSystem sys = make_system(side, 0.01);
-    const char* names[] = {"cg-jacobi", "cg-ic", "cholmod", "cg-amg", "cg-ssor"};
     const SolverType types[] = {SolverType::CgJacobi, SolverType::CgIncompleteCholesky, SolverType::Cholmod,
                                 SolverType::CgAmg, SolverType::CgSsor};
     for (int s = 0; s < 5; ++s) {
@@ -71,14 +71,14 @@ int main() {
         double t0 = now();
         SolveStats st = solver->solve(sys.A, sys.b, x);
         const double cold = 1e3 * (now() - t0);
-        std::printf("%ld,%ld,%s,%d,cold,%.3f,%d,%.2e\n", long(sys.A.rows()), long(sys.A.nonZeros()), names[s], threads,
+        std::printf("%ld,%ld,%s,%d,cold,%.3f,%d,%.2e\n", long(sys.A.rows()), long(sys.A.nonZeros()), std::string(solver->name()).c_str(), threads,
                     cold, st.iterations, st.residual);
         // Warm start: the previous step's pressure is close; emulate with a 1 % perturbation.
         Eigen::VectorXd b2 = sys.b * 1.01;
         t0 = now();
         st = solver->solve(sys.A, b2, x);
         const double warm = 1e3 * (now() - t0);
-        std::printf("%ld,%ld,%s,%d,warm,%.3f,%d,%.2e\n", long(sys.A.rows()), long(sys.A.nonZeros()), names[s], threads,
+        std::printf("%ld,%ld,%s,%d,warm,%.3f,%d,%.2e\n", long(sys.A.rows()), long(sys.A.nonZeros()), std::string(solver->name()).c_str(), threads,
                     warm, st.iterations, st.residual);
         std::fflush(stdout);
       }

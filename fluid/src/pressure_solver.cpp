@@ -211,6 +211,28 @@ class AutoSolver final : public PressureSolver {
 
 }  // namespace
 
+namespace {
+struct NamedType {
+  SolverType type;
+  std::string_view name;
+};
+constexpr NamedType kSolverNames[] = {{SolverType::CgIncompleteCholesky, "cg-ic"}, {SolverType::CgJacobi, "cg-jacobi"},
+                                      {SolverType::Cholmod, "cholmod"},           {SolverType::CgAmg, "cg-amg"},
+                                      {SolverType::CgSsor, "cg-ssor"},            {SolverType::Auto, "auto"}};
+}  // namespace
+
+std::string_view solver_type_name(SolverType t) {
+  for (const auto& n : kSolverNames)
+    if (n.type == t) return n.name;
+  return "unknown";
+}
+
+std::optional<SolverType> solver_type_from_name(std::string_view name) {
+  for (const auto& n : kSolverNames)
+    if (n.name == name) return n.type;
+  return std::nullopt;
+}
+
 std::unique_ptr<PressureSolver> make_pressure_solver(const SolverParams& p) {
   if (!(p.tolerance > 0 && p.tolerance < 1)) throw std::invalid_argument("solver tolerance must lie in (0, 1)");
   if (p.max_iterations < 1) throw std::invalid_argument("solver max_iterations must be >= 1");

@@ -31,7 +31,7 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
   if (x.size() != n) x.setZero(n);
   const auto un = static_cast<std::size_t>(n);
   for (auto* v : {&in_lo_, &diag_at_, &in_hi_}) v->resize(un);
-  for (auto* v : {&w_, &winv_, &k_, &r_, &rh_, &zh_, &ph_, &t_, &u_}) v->resize(un);
+  for (auto* v : {&w_, &winv_, &k_, &rh_, &zh_, &ph_, &t_, &u_}) v->resize(un);
   const int nb = n >= kParallelRows ? kBlocks : 1;
   for (auto* v : {&part_a_, &part_b_, &part_c_}) v->resize(static_cast<std::size_t>(nb));
   ok_.resize(static_cast<std::size_t>(nb));
@@ -95,7 +95,7 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
     const double my_bb = total(part_a_);
     const double my_tol2 = tol_ * tol_ * my_bb;
     double my_rr = total(part_b_), my_rho = total(part_c_), beta = 0;
-    double ratio = 0;  // |r|^2 / (r^ . z^) when the true residual was last summed
+    double ratio = my_rho > 0 ? my_rr / my_rho : 0.0;  // |r|^2 / (r^ . z^) when |r| was last summed
     int my_it = 0;
     if (my_ok && my_bb != 0 && my_rr > my_tol2) {
       for (;;) {
@@ -113,7 +113,7 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
         // Forward sweep, u = L1^-1 (p^ + K t + E t), so that A^ p^ = t + u; and, once the
         // residual is predicted within kCheckMargin of the tolerance, on the same lower
         // entries the true residual r = L1 r^ of the current iterate.
-        const bool check = my_it == 0 || ratio * my_rho <= kCheckMargin * my_tol2;
+        const bool check = ratio * my_rho <= kCheckMargin * my_tol2;
 #pragma omp for schedule(static)
         for (int blk = 0; blk < nb; ++blk) {
           const int lo = first_row(blk), hi = first_row(blk + 1);

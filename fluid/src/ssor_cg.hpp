@@ -47,7 +47,7 @@ class SsorCg final : public PressureSolver {
   // the diagonal, the first entry past the block.
   std::vector<int> in_lo_, diag_at_, in_hi_;
   std::vector<double> w_, winv_, k_;  // W, W^-1, K = D - 2W
-  std::vector<double> r_, rh_, zh_, ph_, t_, u_;
+  std::vector<double> rh_, zh_, ph_, t_, u_;
   std::vector<double> part_a_, part_b_, part_c_;  // per-block partial sums
   std::vector<unsigned char> ok_;                 // per block: rows sorted, diagonal > 0
   // For a matrix whose rows are not sorted or lack a positive diagonal (never one assembled

@@ -445,12 +445,10 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
 
   Scope s = root.section("solver");
   const std::string type = s.string("type");
-  c.fluid.solver.type = type == "cholmod"     ? fluid::SolverType::Cholmod
-                        : type == "cg-jacobi" ? fluid::SolverType::CgJacobi
-                        : type == "cg-amg"    ? fluid::SolverType::CgAmg
-                        : type == "cg-ssor"   ? fluid::SolverType::CgSsor
-                        : type == "auto"      ? fluid::SolverType::Auto
-                                              : fluid::SolverType::CgIncompleteCholesky;
+  // (the key table has already checked the name against the allowed ones)
+  const auto solver = fluid::solver_type_from_name(type);
+  if (!solver) throw CaseError(origin + ": solver.type: unknown solver \"" + type + "\"");
+  c.fluid.solver.type = *solver;
   c.fluid.solver.tolerance = s.number("tolerance");
   c.fluid.solver.max_iterations = static_cast<int>(s.integer("max_iterations"));
 

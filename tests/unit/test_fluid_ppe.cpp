@@ -219,6 +219,18 @@ TEST(fluid_ppe, multigrid_on_a_large_system_agrees_with_cholmod_at_any_thread_co
   EXPECT_LT(amg.stats.iterations, s_jac.iterations / 4) << amg.stats.iterations << " against " << s_jac.iterations;
 }
 
+// One name per solver type, the one case files use: it maps back to the type, and it is what
+// the solver made for that type calls itself (the summary reports it).
+TEST(fluid_ppe, solver_type_names_round_trip_and_match_the_solvers) {
+  for (const SolverType t : {SolverType::CgIncompleteCholesky, SolverType::CgJacobi, SolverType::Cholmod,
+                             SolverType::CgAmg, SolverType::CgSsor, SolverType::Auto}) {
+    const std::string_view name = solver_type_name(t);
+    EXPECT_EQ(solver_type_from_name(name), t) << name;
+    EXPECT_EQ(make_pressure_solver({t, 1e-8, 10})->name(), name);
+  }
+  EXPECT_FALSE(solver_type_from_name("magic").has_value());
+}
+
 TEST(fluid_ppe, solver_parameters_are_validated) {
   EXPECT_THROW(make_pressure_solver({SolverType::CgJacobi, 0.0, 10}), std::invalid_argument);
   EXPECT_THROW(make_pressure_solver({SolverType::CgJacobi, 1e-8, 0}), std::invalid_argument);

@@ -3,6 +3,7 @@
 #include "scour/fluid/ppe.hpp"
 
 #include <memory>
+#include <optional>
 #include <string_view>
 
 namespace scour::fluid {
@@ -11,6 +12,11 @@ namespace scour::fluid {
 // docs/performance.md "Pressure solver by size" has the measurements behind the threshold).
 enum class SolverType { CgIncompleteCholesky, CgJacobi, Cholmod, CgAmg, CgSsor, Auto };
 inline constexpr long kAutoAmgUnknowns = 4000;
+
+// The name of each type in case files (solver.type) and summaries, and back (nullopt for a
+// name that is none of them).
+std::string_view solver_type_name(SolverType t);
+std::optional<SolverType> solver_type_from_name(std::string_view name);
 
 struct SolverParams {
   SolverType type = SolverType::Auto;
