@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <omp.h>
 #include <stdexcept>
 
 namespace scour::fluid {
@@ -81,14 +82,16 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   const double s2 = has_short_ ? short_cutoff * short_cutoff : 0.0;
   count_.assign(n, 0);
   short_count_.assign(n, 0);
-#pragma omp parallel for schedule(static, kParticleChunk)
+  int candidates = 0;  // the most particles in any row's 3^D cells
+#pragma omp parallel for schedule(static, kParticleChunk) reduction(max : candidates)
   for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (rowless(i)) continue;
     const Vec<D> xi = x[i];
-    int m = 0, ms = 0;
+    int m = 0, ms = 0, c = 0;
     // A branch-free count (it vectorises); i itself is in one of the runs, at distance 0.
     for_each_run(i, [&](int lo, int hi) {
+      c += hi - lo;
       for (int s = lo; s < hi; ++s) {
         const double d2 = (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm();
         m += d2 < c2;
@@ -97,7 +100,12 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
     });
     count_[i] = m - 1;
     short_count_[i] = has_short_ ? ms - 1 : 0;
+    candidates = std::max(candidates, c);
   }
+  // Two scratch rows per thread (the list's and the short list's) for the branch-free fill below.
+  const auto cap = static_cast<std::size_t>(candidates);
+  const auto slots = static_cast<std::size_t>(omp_get_max_threads()) * 2 * cap;
+  if (row_scratch_.size() < slots) row_scratch_.resize(slots);
   auto offsets = [n](NeighbourList& l, const std::vector<int>& count) {
     l.offset.resize(n + 1);
     l.offset[0] = 0;
@@ -118,25 +126,40 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
       row[b] = v;
     }
   };
-#pragma omp parallel for schedule(static, kParticleChunk)
-  for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    if (rowless(i)) continue;
-    const Vec<D> xi = x[i];
-    int w = list_.offset[i];
-    int ws = has_short_ ? short_.offset[i] : 0;
-    for_each_run(i, [&](int lo, int hi) {
-      for (int s = lo; s < hi; ++s) {
-        const int j = sorted_[static_cast<std::size_t>(s)];
-        const double d2 = (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm();
-        if (d2 < c2 && static_cast<std::size_t>(j) != i) {
-          list_.index[static_cast<std::size_t>(w++)] = j;
-          if (has_short_ && d2 < s2) short_.index[static_cast<std::size_t>(ws++)] = j;
+  // Every candidate is written to the thread's scratch row and the write position moves on
+  // only for a pair: no branch on the distance (a taken/not-taken pattern that mispredicted
+  // about one candidate in three). The pairs keep the scan order, so the list is the same.
+#pragma omp parallel
+  {
+    int* row = row_scratch_.data() + static_cast<std::size_t>(omp_get_thread_num()) * 2 * cap;
+    int* short_row = row + cap;  // written even without a short list (ws then stays 0)
+#pragma omp for schedule(static, kParticleChunk)
+    for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      if (rowless(i)) continue;
+      const Vec<D> xi = x[i];
+      const int self = static_cast<int>(i);
+      int w = 0, ws = 0;
+      for_each_run(i, [&](int lo, int hi) {
+        for (int s = lo; s < hi; ++s) {
+          const int j = sorted_[static_cast<std::size_t>(s)];
+          const double d2 = (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm();
+          const int other = j != self;
+          row[w] = j;
+          w += (d2 < c2) & other;
+          short_row[ws] = j;
+          ws += (d2 < s2) & other;
         }
+      });
+      int* dst = list_.index.data() + list_.offset[i];
+      std::copy(row, row + w, dst);
+      sort_row(dst, w);
+      if (has_short_) {
+        int* sdst = short_.index.data() + short_.offset[i];
+        std::copy(short_row, short_row + ws, sdst);
+        sort_row(sdst, ws);
       }
-    });
-    sort_row(list_.index.data() + list_.offset[i], w - list_.offset[i]);
-    if (has_short_) sort_row(short_.index.data() + short_.offset[i], ws - short_.offset[i]);
+    }
   }
 }
 

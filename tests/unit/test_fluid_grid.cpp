@@ -19,6 +19,8 @@ void check_against_brute_force(std::size_t n, double cutoff, unsigned seed) {
   std::vector<std::uint8_t> skip(n, 0);
   for (std::size_t i = 0; i < n; i += 7) skip[i] = 1;
   NeighbourGrid<D> g;
+  // A sparse build first: the dense one below must grow the grid's scratch rows, not overrun them.
+  g.build(std::span<const Vec<D>>(x.data(), 10), cutoff, Vec<D>::Zero(), Vec<D>::Ones());
   const double short_cutoff = 0.7 * cutoff;  // the short list (the PND radius's)
   g.build(std::span<const Vec<D>>(x), cutoff, Vec<D>::Zero(), Vec<D>::Ones(), skip, {}, short_cutoff);
   std::size_t pairs = 0, short_pairs = 0;

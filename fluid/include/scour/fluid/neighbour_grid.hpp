@@ -57,6 +57,7 @@ class NeighbourGrid {
   std::vector<int> sorted_;       // particles by cell
   std::vector<Vec<D>> sorted_x_;  // their positions, in the same order (contiguous for the distance scans)
   std::vector<int> count_, short_count_;  // neighbours per particle (within each cutoff)
+  std::vector<int> row_scratch_;          // the fill's scratch rows, two per thread
   NeighbourList list_, short_;
   bool has_short_ = false;
 };
