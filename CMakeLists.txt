@@ -16,6 +16,11 @@ set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined")
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined")
 
 add_compile_options(-Wall -Wextra)
+# Math functions do not set errno, and floating-point operations are not assumed to trap
+# (nothing here reads errno or enables traps): loops with sqrt, divisions and selects can
+# then be vectorised (fluid/src/pair_batch.hpp). Neither option changes a value: each
+# operation is still the IEEE one, and sums are never reordered.
+add_compile_options(-fno-math-errno -fno-trapping-math)
 
 option(SCOUR_BUILD_TESTS "Build the GoogleTest suite" ON)
 # libFuzzer target bench/fuzz_case (clang only; bench/fuzz_case.sh configures it): every

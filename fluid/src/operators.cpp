@@ -1,6 +1,7 @@
 #include "scour/fluid/operators.hpp"
 
 #include "scour/fluid/kernel.hpp"
+#include "pair_batch.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -22,7 +23,16 @@ void particle_number_density(std::span<const Vec<D>> x, const NeighbourList& nl,
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     double n = 0;
-    for (int j : nl.of(i)) n += weight(clamped_distance((x[j] - x[i]).norm(), l0), re);
+    const auto row = nl.of(i);
+    const Vec<D> xi = x[i];
+    // In batches (pair_batch.hpp); a pair out of reach adds w = 0 as before.
+    for (std::size_t b0 = 0; b0 < row.size(); b0 += batch::kSize) {
+      const int m = static_cast<int>(std::min(row.size() - b0, static_cast<std::size_t>(batch::kSize)));
+      double r2s[batch::kSize], rs[batch::kSize], ws[batch::kSize];
+      for (int t = 0; t < m; ++t) r2s[t] = (x[row[b0 + static_cast<std::size_t>(t)]] - xi).squaredNorm();
+      batch::weights(r2s, m, re, kMinDistanceRatio * l0, rs, ws);
+      for (int t = 0; t < m; ++t) n += ws[t];
+    }
     n_out[i] = n;
   }
 }
@@ -58,8 +68,11 @@ void gradient(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<cons
     for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       double m = phi[i];
-      for (int j : nl.of(i))
-        if (use[j] && (x[j] - x[i]).squaredNorm() < re2) m = std::min(m, phi[j]);
+      for (int j : nl.of(i)) {
+        // Without a branch on the distance: a pair out of reach offers m itself.
+        const double c = (use[j] != 0) & ((x[j] - x[i]).squaredNorm() < re2) ? phi[j] : m;
+        m = std::min(m, c);
+      }
       local_min[i] = m;
     }
   }
@@ -70,17 +83,30 @@ void gradient(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<cons
     if (want[i]) {
       const double base = form == Gradient::Paper ? phi[i] : local_min[i];
       Eigen::Matrix<double, D, D> m = Eigen::Matrix<double, D, D>::Zero();
-      for (int j : nl.of(i)) {
-        if (!use[j]) continue;
-        const Vec<D> rij = x[j] - x[i];
-        const double r2 = rij.squaredNorm();
-        if (r2 >= re2) continue;
-        const double r = clamped_distance(std::sqrt(r2), l0);
-        const double w = weight(r, re);
-        // Cmps: (p_i + p_j) - (p̂_i + p̂_j); Min: p_j - p̂_i; Paper: p_j - p_i.
-        const double dphi = form == Gradient::Cmps ? (phi[i] + phi[j]) - (base + local_min[j]) : phi[j] - base;
-        g += (dphi / (r * r) * w) * rij;
-        if (corrected) m += (w / (r * r)) * (rij * rij.transpose());
+      // In batches (pair_batch.hpp): the used neighbours in reach with r_ij and their
+      // differences, then r, w and dphi / r^2 w for the batch, then the sums in list order.
+      const auto row = nl.of(i);
+      const Vec<D> xi = x[i];
+      for (std::size_t b0 = 0; b0 < row.size(); b0 += batch::kSize) {
+        const std::size_t b1 = std::min(row.size(), b0 + batch::kSize);
+        Vec<D> rijs[batch::kSize];
+        double r2s[batch::kSize], dphis[batch::kSize], rs[batch::kSize], ws[batch::kSize], cs[batch::kSize];
+        int k = 0;
+        for (std::size_t t = b0; t < b1; ++t) {
+          const int j = row[t];
+          const Vec<D> rij = x[j] - xi;
+          const double r2 = rij.squaredNorm();
+          rijs[k] = rij;
+          r2s[k] = r2;
+          // Cmps: (p_i + p_j) - (p̂_i + p̂_j); Min: p_j - p̂_i; Paper: p_j - p_i.
+          dphis[k] = form == Gradient::Cmps ? (phi[i] + phi[j]) - (base + local_min[j]) : phi[j] - base;
+          k += (use[j] != 0) & (r2 < re2);
+        }
+        batch::weights(r2s, k, re, kMinDistanceRatio * l0, rs, ws);
+        for (int t = 0; t < k; ++t) cs[t] = dphis[t] / (rs[t] * rs[t]) * ws[t];
+        for (int t = 0; t < k; ++t) g += cs[t] * rijs[t];
+        if (corrected)
+          for (int t = 0; t < k; ++t) m += (ws[t] / (rs[t] * rs[t])) * (rijs[t] * rijs[t].transpose());
       }
       if (corrected) {
         m /= n0;
@@ -127,19 +153,17 @@ template <int D>
 void laplacian(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<const Vec<D>> u,
                std::span<const std::uint8_t> want, double re, double n0, double lambda, double l0,
                std::span<Vec<D>> out, bool higher_order, double sum_r2w_hl) {
-  const double re2 = re * re;
   const double coef = higher_order ? 2.0 * D / sum_r2w_hl : 2.0 * D / (lambda * n0);
 #pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     Vec<D> s = Vec<D>::Zero();
     if (want[i]) {
-      for (int j : nl.of(i)) {
-        const double r2 = (x[j] - x[i]).squaredNorm();
-        if (r2 >= re2) continue;
-        const double r = clamped_distance(std::sqrt(r2), l0);
-        s += (u[j] - u[i]) * (higher_order ? hl_weight(r, re) : weight(r, re));
-      }
+      // In batches (pair_batch.hpp): the neighbours in reach, their weights, the sum in list order.
+      batch::in_reach<D>(nl.of(i), x, x[i], re, kMinDistanceRatio * l0, higher_order, [](int) { return true; },
+                         [&](const int* js, const double*, const double* ws, int m) {
+                           for (int t = 0; t < m; ++t) s += (u[js[t]] - u[i]) * ws[t];
+                         });
       s *= coef;
     }
     out[i] = s;

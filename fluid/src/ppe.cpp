@@ -1,6 +1,7 @@
 #include "scour/fluid/ppe.hpp"
 
 #include "scour/fluid/kernel.hpp"
+#include "pair_batch.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -77,22 +78,25 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
     int w = outer[k];
     int diag_at = -1;
     double diag = 0;
-    for (int j : nl.of(i)) {
-      if (!unknown[j] && !dirichlet[j]) continue;
-      const double r2 = (x[j] - x[i]).squaredNorm();
-      if (r2 >= re2) continue;
-      const double rc = std::max(std::sqrt(r2), kMinDistanceRatio * in.l0);
-      const double a = coef * (in.higher_order ? hl_weight(rc, in.re) : weight(rc, in.re));
-      diag += a;
-      if (unknown[j]) {
-        if (diag_at < 0 && j > static_cast<int>(i)) diag_at = w++;  // diagonal goes in order
-        inner[w] = sys.unknown_of[static_cast<std::size_t>(j)];
-        val[w] = -a;
-        ++w;
-      } else {
-        sys.anchored_[static_cast<std::size_t>(k)] = 1;
-      }
-    }
+    // In batches (pair_batch.hpp): the unknown and Dirichlet neighbours inside r_e, their
+    // weights, then the row in list order.
+    auto keep = [&](int j) { return (unknown[j] | dirichlet[j]) != 0; };
+    batch::in_reach<D>(nl.of(i), x, x[i], in.re, kMinDistanceRatio * in.l0, in.higher_order, keep,
+                       [&](const int* js, const double*, const double* ws, int m) {
+                         for (int t = 0; t < m; ++t) {
+                           const int j = js[t];
+                           const double a = coef * ws[t];
+                           diag += a;
+                           if (unknown[j]) {
+                             if (diag_at < 0 && j > static_cast<int>(i)) diag_at = w++;  // diagonal goes in order
+                             inner[w] = sys.unknown_of[static_cast<std::size_t>(j)];
+                             val[w] = -a;
+                             ++w;
+                           } else {
+                             sys.anchored_[static_cast<std::size_t>(k)] = 1;
+                           }
+                         }
+                       });
     if (diag_at < 0) diag_at = w++;
     diag += density[i] * in.compressibility / (in.dt * in.dt);
     inner[diag_at] = k;

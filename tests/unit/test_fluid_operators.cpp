@@ -2,11 +2,13 @@
 #include "scour/fluid/kernel.hpp"
 #include "scour/fluid/neighbour_grid.hpp"
 #include "scour/fluid/operators.hpp"
+#include "scour/fluid/ppe.hpp"
 
 #include "../support/lattice.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace scour::fluid;
@@ -158,4 +160,104 @@ TEST(fluid_operators, cmps_gradient_conserves_momentum) {
   sum.setZero();
   for (const auto& v : g) sum += v;
   EXPECT_GT(sum.norm(), 1e-3 * scale);
+}
+
+TEST(fluid_operators, batched_sums_match_pair_by_pair_sums_on_long_disordered_rows) {
+  // The operators and the PPE assembly sum a row in batches of 64 pairs (pair_batch.hpp),
+  // the pairs out of reach dropped without a branch. On disordered particles, with a list
+  // radius (skin included) that puts 90-150 candidates in a row, each result must be the sum
+  // written pair by pair here from eqs. (2)-(4): a pair lost or counted twice at a batch's
+  // edge, or one out of reach let in, is far outside the 1e-12 relative tolerance.
+  const double l0 = 0.01, re = 5.0 * l0, list_radius = 6.5 * l0;
+  std::vector<Vec<2>> x;
+  std::vector<Vec<2>> u;
+  std::vector<double> phi;
+  unsigned s = 777;
+  auto rnd = [&] { s = s * 1103515245u + 12345u; return (s >> 8) / double(1u << 24); };
+  for (int j = 0; j < 24; ++j)
+    for (int i = 0; i < 24; ++i) {
+      x.emplace_back((i + 0.4 * (rnd() - 0.5)) * l0, (j + 0.4 * (rnd() - 0.5)) * l0);
+      u.emplace_back(rnd() - 0.5, rnd() - 0.5);
+      phi.push_back(1000.0 * rnd());
+    }
+  const std::size_t n = x.size();
+  const auto nl = neighbours(x, list_radius);
+  std::size_t longest = 0;
+  for (std::size_t i = 0; i < n; ++i) longest = std::max(longest, nl.of(i).size());
+  ASSERT_GT(longest, 2u * 64u);  // rows span more than two batches
+  std::vector<std::uint8_t> all(n, 1), some(n, 0);
+  for (std::size_t i = 0; i < n; i += 3) some[i] = 1;  // the gradient uses every third
+  const LatticeReference ref = lattice_reference<2>(re, l0);
+  auto w_of = [&](double r2) { return weight(std::max(std::sqrt(r2), kMinDistanceRatio * l0), re); };
+  auto close = [](double got, double want, double scale) { return std::abs(got - want) <= 1e-12 * scale; };
+
+  std::vector<double> pnd(n);
+  particle_number_density<2>(x, nl, re, l0, pnd);
+  std::vector<Vec<2>> lap(n), grad(n);
+  laplacian<2>(x, nl, u, all, re, ref.n0, ref.lambda, l0, lap);
+  gradient<2>(x, nl, phi, some, all, re, ref.n0, l0, Gradient::Min, grad);
+  int in_reach_dropped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double n_i = 0, scale_g = 0;
+    Vec<2> l_i = Vec<2>::Zero(), g_i = Vec<2>::Zero();
+    double p_min = phi[i];
+    for (int j : nl.of(i))
+      if (some[j] && (x[j] - x[i]).squaredNorm() < re * re) p_min = std::min(p_min, phi[j]);
+    for (int j : nl.of(i)) {
+      const Vec<2> rij = x[j] - x[i];
+      const double r2 = rij.squaredNorm();
+      if (r2 >= re * re) {
+        ++in_reach_dropped;
+        continue;
+      }
+      const double w = w_of(r2), r = std::max(std::sqrt(r2), kMinDistanceRatio * l0);
+      n_i += w;
+      l_i += (u[j] - u[i]) * w;
+      if (some[j]) {
+        g_i += ((phi[j] - p_min) / (r * r) * w) * rij;
+        scale_g += std::abs((phi[j] - p_min) / r * w);
+      }
+    }
+    l_i *= 2.0 * 2 / (ref.lambda * ref.n0);
+    g_i *= 2 / ref.n0;
+    ASSERT_TRUE(close(pnd[i], n_i, n_i)) << "PND of " << i << ": " << pnd[i] << " vs " << n_i;
+    for (int a = 0; a < 2; ++a) {
+      ASSERT_TRUE(close(lap[i][a], l_i[a], 2.0 * 2 / (ref.lambda * ref.n0) * n_i)) << "Laplacian of " << i;
+      ASSERT_TRUE(close(grad[i][a], g_i[a], 2 / ref.n0 * scale_g + 1e-300)) << "gradient of " << i;
+    }
+  }
+  EXPECT_GT(in_reach_dropped, static_cast<int>(n));  // the skin is there: pairs were dropped
+
+  // The PPE matrix: -coefficient w_ij off the diagonal for unknown neighbours, the sum over
+  // unknown and Dirichlet ones (plus the compressibility term) on it; dummies (neither) out.
+  std::vector<std::uint8_t> unknown(n, 1), dirichlet(n, 0);
+  for (std::size_t i = 0; i < n; i += 5) unknown[i] = 0, dirichlet[i] = 1;
+  for (std::size_t i = 2; i < n; i += 11) unknown[i] = 0, dirichlet[i] = 0;
+  std::vector<double> density(n, 1000.0);
+  PpeInput in;
+  in.re = re;
+  in.n0_lap = ref.n0;
+  in.lambda = ref.lambda;
+  in.n0_source = ref.n0;
+  in.dt = 1e-4;
+  in.l0 = l0;
+  in.compressibility = 4.5e-10;
+  PpeSystem sys;
+  assemble_ppe<2>(x, nl, unknown, dirichlet, density, pnd, {}, in, sys);
+  const double coef = 2.0 * 2 / (ref.lambda * ref.n0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int k = sys.unknown_of[i];
+    if (k < 0) continue;
+    double diag = density[i] * in.compressibility / (in.dt * in.dt);
+    for (int j : nl.of(i)) {
+      const double r2 = (x[j] - x[i]).squaredNorm();
+      if (r2 >= re * re || !(unknown[j] || dirichlet[j])) continue;
+      const double a = coef * w_of(r2);
+      diag += a;
+      if (unknown[j]) {
+        ASSERT_TRUE(close(sys.A.coeff(k, sys.unknown_of[j]), -a, a)) << "A(" << i << ", " << j << ")";
+      }
+    }
+    ASSERT_TRUE(close(sys.A.coeff(k, k), diag, diag)) << "diagonal of " << i;
+  }
 }
