@@ -118,12 +118,13 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
   std::size_t head = 0, tail = 0;
   for (int k = 0; k < n; ++k)
     if (mark[static_cast<std::size_t>(k)]) queue[tail++] = k;
+  // Once every row is marked (tail == n) the rest of the queue cannot mark anything: stop.
   auto spread = [&]() {
-    while (head < tail) {
+    while (head < tail && tail < static_cast<std::size_t>(n)) {
       const int k = queue[head++];
       for (int s = outer[k]; s < outer[k + 1]; ++s) {
         const int j = inner[s];
-        if (val[s] != 0.0 && !mark[static_cast<std::size_t>(j)]) {
+        if (!mark[static_cast<std::size_t>(j)] && val[s] != 0.0) {
           mark[static_cast<std::size_t>(j)] = 2;
           queue[tail++] = j;
         }
