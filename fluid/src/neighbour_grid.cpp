@@ -82,38 +82,7 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   const double s2 = has_short_ ? short_cutoff * short_cutoff : 0.0;
   count_.assign(n, 0);
   short_count_.assign(n, 0);
-  int candidates = 0;  // the most particles in any row's 3^D cells
-#pragma omp parallel for schedule(static, kParticleChunk) reduction(max : candidates)
-  for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    if (rowless(i)) continue;
-    const Vec<D> xi = x[i];
-    int m = 0, ms = 0, c = 0;
-    // A branch-free count (it vectorises); i itself is in one of the runs, at distance 0.
-    for_each_run(i, [&](int lo, int hi) {
-      c += hi - lo;
-      for (int s = lo; s < hi; ++s) {
-        const double d2 = (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm();
-        m += d2 < c2;
-        ms += d2 < s2;
-      }
-    });
-    count_[i] = m - 1;
-    short_count_[i] = has_short_ ? ms - 1 : 0;
-    candidates = std::max(candidates, c);
-  }
-  // Two scratch rows per thread (the list's and the short list's) for the branch-free fill below.
-  const auto cap = static_cast<std::size_t>(candidates);
-  const auto slots = static_cast<std::size_t>(omp_get_max_threads()) * 2 * cap;
-  if (row_scratch_.size() < slots) row_scratch_.resize(slots);
-  auto offsets = [n](NeighbourList& l, const std::vector<int>& count) {
-    l.offset.resize(n + 1);
-    l.offset[0] = 0;
-    for (std::size_t i = 0; i < n; ++i) l.offset[i + 1] = l.offset[i] + count[i];
-    l.index.resize(static_cast<std::size_t>(l.offset[n]));
-  };
-  offsets(list_, count_);
-  if (has_short_) offsets(short_, short_count_);
+  row_at_.resize(n);
   // Sorted rows: the PPE matrix then needs no per-row sort, and memory is walked forward.
   // Insertion sort: the store is kept in cell order (cell_order), and the cells are scanned
   // in increasing index, so a row comes out nearly sorted and this is about one pass
@@ -126,17 +95,32 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
       row[b] = v;
     }
   };
-  // Every candidate is written to the thread's scratch row and the write position moves on
-  // only for a pair: no branch on the distance (a taken/not-taken pattern that mispredicted
-  // about one candidate in three). The pairs keep the scan order, so the list is the same.
+  // One pass over the candidates: each thread writes its rows one after the other into its own
+  // arena (the list's and the short list's), and the rows are copied into place once the
+  // counts give the offsets. Every candidate is written and the write position moves on only
+  // for a pair: no branch on the distance (a taken/not-taken pattern that mispredicted about
+  // one candidate in three). The pairs keep the scan order, so the list is the same as a
+  // pair-by-pair scan's. (Before: a counting pass over every candidate, then the fill.)
+  const auto teams = static_cast<std::size_t>(omp_get_max_threads());
+  if (arena_.size() < teams) arena_.resize(teams);
+  if (short_arena_.size() < teams) short_arena_.resize(teams);
 #pragma omp parallel
   {
-    int* row = row_scratch_.data() + static_cast<std::size_t>(omp_get_thread_num()) * 2 * cap;
-    int* short_row = row + cap;  // written even without a short list (ws then stays 0)
+    const auto tid = static_cast<std::size_t>(omp_get_thread_num());
+    std::vector<int>& arena = arena_[tid];
+    std::vector<int>& short_arena = short_arena_[tid];
+    std::size_t used = 0, short_used = 0;
 #pragma omp for schedule(static, kParticleChunk)
     for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       if (rowless(i)) continue;
+      std::size_t candidates = 0;
+      for_each_run(i, [&](int lo, int hi) { candidates += static_cast<std::size_t>(hi - lo); });
+      // Room for every candidate (grows only while the rows do; no allocation once sized).
+      if (arena.size() < used + candidates) arena.resize(2 * (used + candidates));
+      if (short_arena.size() < short_used + candidates) short_arena.resize(2 * (short_used + candidates));
+      int* row = arena.data() + used;
+      int* short_row = short_arena.data() + short_used;  // written even without a short list (ws stays 0)
       const Vec<D> xi = x[i];
       const int self = static_cast<int>(i);
       int w = 0, ws = 0;
@@ -151,14 +135,33 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
           ws += (d2 < s2) & other;
         }
       });
-      int* dst = list_.index.data() + list_.offset[i];
-      std::copy(row, row + w, dst);
-      sort_row(dst, w);
-      if (has_short_) {
-        int* sdst = short_.index.data() + short_.offset[i];
-        std::copy(short_row, short_row + ws, sdst);
-        sort_row(sdst, ws);
-      }
+      sort_row(row, w);
+      if (has_short_) sort_row(short_row, ws);
+      count_[i] = w;
+      short_count_[i] = has_short_ ? ws : 0;
+      row_at_[i] = {static_cast<int>(tid), used, short_used};
+      used += static_cast<std::size_t>(w);
+      short_used += static_cast<std::size_t>(has_short_ ? ws : 0);
+    }
+  }
+  auto offsets = [n](NeighbourList& l, const std::vector<int>& count) {
+    l.offset.resize(n + 1);
+    l.offset[0] = 0;
+    for (std::size_t i = 0; i < n; ++i) l.offset[i + 1] = l.offset[i] + count[i];
+    l.index.resize(static_cast<std::size_t>(l.offset[n]));
+  };
+  offsets(list_, count_);
+  if (has_short_) offsets(short_, short_count_);
+#pragma omp parallel for schedule(static, kParticleChunk)
+  for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    if (count_[i] == 0 && short_count_[i] == 0) continue;
+    const RowAt& at = row_at_[i];
+    const int* src = arena_[static_cast<std::size_t>(at.team)].data() + at.at;
+    std::copy(src, src + count_[i], list_.index.data() + list_.offset[i]);
+    if (has_short_) {
+      const int* ssrc = short_arena_[static_cast<std::size_t>(at.team)].data() + at.short_at;
+      std::copy(ssrc, ssrc + short_count_[i], short_.index.data() + short_.offset[i]);
     }
   }
 }

@@ -57,7 +57,14 @@ class NeighbourGrid {
   std::vector<int> sorted_;       // particles by cell
   std::vector<Vec<D>> sorted_x_;  // their positions, in the same order (contiguous for the distance scans)
   std::vector<int> count_, short_count_;  // neighbours per particle (within each cutoff)
-  std::vector<int> row_scratch_;          // the fill's scratch rows, two per thread
+  // Each thread's rows, written one after the other by the single pass over the candidates,
+  // and where each row went (team, position in its arena and in its short arena).
+  std::vector<std::vector<int>> arena_, short_arena_;
+  struct RowAt {
+    int team = 0;
+    std::size_t at = 0, short_at = 0;
+  };
+  std::vector<RowAt> row_at_;
   NeighbourList list_, short_;
   bool has_short_ = false;
 };
