@@ -12,7 +12,7 @@ runs of one binary differ by 10-20 %, so compare builds with this, in one call, 
 against numbers from another time. The default case and end (the 5 mm dam break to 0.4 s)
 are those of the suite's phases section. Exits 1 if a run fails.
 """
-import argparse, json, os, statistics, subprocess, sys
+import argparse, json, os, shutil, statistics, subprocess, sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PHASES = ["grid", "explicit", "pnd", "assembly", "solve", "correction"]
@@ -36,7 +36,7 @@ def main():
     for r in range(a.rounds):
         for exe, name in zip(a.exes, names):
             out = os.path.join(ROOT, "out", "ab", f"{name}_{r}")
-            subprocess.run(["rm", "-rf", out], check=True)
+            shutil.rmtree(out, ignore_errors=True)
             cmd = [exe, "run", a.case, "--quiet", "--threads", str(a.threads), "--out", out]
             for s in sets:
                 cmd += ["--set", s]
