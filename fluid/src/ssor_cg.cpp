@@ -2,27 +2,71 @@
 
 #include "cg_common.hpp"
 
-#include <cmath>
+#include <algorithm>
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#endif
 
 namespace scour::fluid {
 
+// The kernels are written once (ssor_kernels.inc) and compiled twice: for the baseline x86-64
+// the build targets, and for AVX2 + FMA, where the lane sums gather four entries at a time.
+// Both compute every sum in the same four lanes with fused multiply-adds and add the lanes in
+// the same order, so the two give the same bits; the file is built with -ffp-contract=off
+// (fluid/CMakeLists.txt), so no other product is fused in one and not the other.
 namespace {
-using cg::products;
+namespace ssor_generic {
+#define SCOUR_SSOR_LANES_AVX2 0
+#include "ssor_kernels.inc"
+#undef SCOUR_SSOR_LANES_AVX2
+}  // namespace ssor_generic
+}  // namespace
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#pragma GCC push_options
+#pragma GCC target("avx2,fma")
+namespace {
+namespace ssor_avx2 {
+#define SCOUR_SSOR_LANES_AVX2 1
+#include "ssor_kernels.inc"
+#undef SCOUR_SSOR_LANES_AVX2
+}  // namespace ssor_avx2
+}  // namespace
+#pragma GCC pop_options
+#define SCOUR_SSOR_HAVE_AVX2 1
+#endif
+
+namespace {
 using cg::total;
 
-// One row of a triangular sweep, (c - sum_k a_k v_k) / w over the entries [from, to), where
-// entry `newest` (the first or the last, the one next to the diagonal) holds the value the
-// row just before wrote. Its product is taken last, in one fused multiply-add, so the row's
-// other products need not wait for it. (With this and four partial sums instead of two, an
-// iteration on 3 540 unknowns went from 133 to 114 us on one thread.)
-inline double sweep_row(const int* inner, const double* val, int from, int to, int newest, const double* v,
-                        double c, double winv) {
-  if (from == to) return c * winv;
-  const double older = newest == from ? products(inner, val, from + 1, to, v) : products(inner, val, from, to - 1, v);
-  return std::fma(-val[newest] * winv, v[inner[newest]], (c - older) * winv);
+bool cpu_has_avx2_fma() {
+#ifdef SCOUR_SSOR_HAVE_AVX2
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+  return false;
+#endif
 }
 
 }  // namespace
+
+bool ssor_vector_kernels_available() { return cpu_has_avx2_fma(); }
+
+SsorCg::SsorCg(const SolverParams& p) : tol_(p.tolerance), max_it_(p.max_iterations) {
+#ifdef SCOUR_SSOR_HAVE_AVX2
+  if (p.vector_kernels && cpu_has_avx2_fma()) {
+    setup_ = &ssor_avx2::setup_block;
+    backward_ = &ssor_avx2::backward_block;
+    forward_ = &ssor_avx2::forward_block;
+    vector_ = true;
+    return;
+  }
+#endif
+  setup_ = &ssor_generic::setup_block;
+  backward_ = &ssor_generic::backward_block;
+  forward_ = &ssor_generic::forward_block;
+}
 
 SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   SolveStats s;
@@ -30,23 +74,47 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
   if (n == 0) return s;
   if (x.size() != n) x.setZero(n);
   const auto un = static_cast<std::size_t>(n);
-  for (auto* v : {&in_lo_, &diag_at_, &in_hi_}) v->resize(un);
-  for (auto* v : {&w_, &winv_, &k_, &rh_, &zh_, &ph_, &t_, &u_}) v->resize(un);
+  // Per row: where its packed segments start and end, and the entries next to the diagonal.
+  seg_.resize(4 * un);
+  near_col_.resize(2 * un);
+  near_val_.resize(2 * un);
+  for (auto* v : {&w_, &winv_, &k_}) v->resize(un);
+  // Vectors the sweeps gather from hold a zero at index n, where padding entries point.
+  for (auto* v : {&x_, &rh_, &t_, &u_}) {
+    v->resize(un + 1);
+    (*v)[un] = 0.0;
+  }
+  for (auto* v : {&zh_, &ph_}) v->resize(un);
   const int nb = n >= kParallelRows ? kBlocks : 1;
   for (auto* v : {&part_a_, &part_b_, &part_c_}) v->resize(static_cast<std::size_t>(nb));
   ok_.resize(static_cast<std::size_t>(nb));
+  // Block k's packed entries start at outer[lo] + 9 lo: a row keeps at most its off-diagonal
+  // entries and pads each of its three segments by at most three.
+  const std::size_t cap = static_cast<std::size_t>(A.nonZeros()) + 9 * un;
+  if (col_.size() < cap) {
+    col_.resize(cap);
+    val_.resize(cap);
+  }
+  // Blocks of about equal entry counts (rows at the free surface have fewer entries, and the
+  // sweeps' cost goes with the entries): block k starts at the first row whose entries begin
+  // at or past k/nb of them. The cut depends on the matrix only, never on the thread count.
+  block_start_.resize(static_cast<std::size_t>(nb) + 1);
+  block_start_[0] = 0;
+  block_start_[static_cast<std::size_t>(nb)] = n;
+  for (int blk = 1; blk < nb; ++blk) {
+    const long target = static_cast<long>(A.nonZeros()) * blk / nb;
+    const int* o = A.outerIndexPtr();
+    block_start_[static_cast<std::size_t>(blk)] = static_cast<int>(std::lower_bound(o, o + n, target) - o);
+  }
+  const int* starts = block_start_.data();
+  auto first_row = [starts](int blk) { return starts[blk]; };
 
-  const int* outer = A.outerIndexPtr();
-  const int* inner = A.innerIndexPtr();
-  const double* val = A.valuePtr();
-  const double* bv = b.data();
-  double* xv = x.data();
-  int* in_lo = in_lo_.data();
-  int* diag_at = diag_at_.data();
-  int* in_hi = in_hi_.data();
-  double *w = w_.data(), *winv = winv_.data(), *kd = k_.data();
-  double *rh = rh_.data(), *zh = zh_.data(), *ph = ph_.data(), *t = t_.data(), *u = u_.data();
-  auto first_row = [n, nb](int blk) { return static_cast<int>(static_cast<long>(n) * blk / nb); };
+  ssor_kernels::Matrix m{A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr(), n};
+  ssor_kernels::Packed pk{col_.data(), val_.data(), seg_.data(), near_col_.data(), near_val_.data(),
+                          w_.data(), winv_.data(), k_.data()};
+  // The iterate is kept in x_ (n + 1 long, [n] = 0, so the packed rows can gather from it).
+  std::copy(x.data(), x.data() + n, x_.data());
+  ssor_kernels::Vectors vec{b.data(), x_.data(), rh_.data(), zh_.data(), ph_.data(), t_.data(), u_.data()};
 
   double bb = 0, rr = 0, tol2 = 0;
   int it = 0;
@@ -55,40 +123,15 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
   // block order, so all hold the same alpha, beta and residual and take the same exit.
 #pragma omp parallel if (nb > 1)
   {
-    // Set-up, the residual of the warm start r = b - Ax, and r^ = L1^-1 r, z^ = W r^.
+    // Set-up: the packed rows, the residual of the warm start r = b - Ax, r^ = L1^-1 r, z^ = W r^.
 #pragma omp for schedule(static)
     for (int blk = 0; blk < nb; ++blk) {
       const int lo = first_row(blk), hi = first_row(blk + 1);
-      double bb_c = 0, rr_c = 0, rz_c = 0;
-      bool ok_c = true;
-      for (int i = lo; i < hi; ++i) {
-        const int begin = outer[i], end = outer[i + 1];
-        for (int k = begin + 1; k < end; ++k) ok_c = ok_c && inner[k] > inner[k - 1];
-        int a = begin;
-        while (a < end && inner[a] < lo) ++a;
-        int d = a;
-        while (d < end && inner[d] < i) ++d;
-        int h = d;
-        while (h < end && inner[h] < hi) ++h;
-        const double dii = (d < end && inner[d] == i) ? val[d] : 0.0;
-        ok_c = ok_c && dii > 0;
-        in_lo[i] = a;
-        diag_at[i] = d;
-        in_hi[i] = h;
-        w[i] = dii / kOmega;
-        winv[i] = dii > 0 ? kOmega / dii : 0.0;
-        kd[i] = dii - 2.0 * w[i];
-        const double ri = bv[i] - products(inner, val, begin, end, xv);
-        rh[i] = (ri - products(inner, val, a, d, rh)) * winv[i];
-        zh[i] = w[i] * rh[i];
-        bb_c += bv[i] * bv[i];
-        rr_c += ri * ri;
-        rz_c += rh[i] * zh[i];
-      }
-      part_a_[static_cast<std::size_t>(blk)] = bb_c;
-      part_b_[static_cast<std::size_t>(blk)] = rr_c;
-      part_c_[static_cast<std::size_t>(blk)] = rz_c;
-      ok_[static_cast<std::size_t>(blk)] = ok_c;
+      const ssor_kernels::Sums sums = setup_(m, pk, vec, lo, hi, m.outer[lo] + 9 * lo, kOmega);
+      part_a_[static_cast<std::size_t>(blk)] = sums.a;
+      part_b_[static_cast<std::size_t>(blk)] = sums.b;
+      part_c_[static_cast<std::size_t>(blk)] = sums.c;
+      ok_[static_cast<std::size_t>(blk)] = sums.ok;
     }  // implicit barrier
     bool my_ok = true;
     for (unsigned char o : ok_) my_ok = my_ok && o;
@@ -102,35 +145,17 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
         // Backward sweep, t = L1^-T p^, with the direction update p^ = z^ + beta p^ on the
         // way (each row reads only its own p^).
 #pragma omp for schedule(static)
-        for (int blk = 0; blk < nb; ++blk) {
-          const int lo = first_row(blk), hi = first_row(blk + 1);
-          for (int i = hi - 1; i >= lo; --i) {
-            const double pi = my_it == 0 ? zh[i] : zh[i] + beta * ph[i];
-            ph[i] = pi;
-            t[i] = sweep_row(inner, val, diag_at[i] + 1, in_hi[i], diag_at[i] + 1, t, pi, winv[i]);
-          }
-        }  // implicit barrier: the forward sweep reads other blocks' t
+        for (int blk = 0; blk < nb; ++blk) backward_(pk, vec, first_row(blk), first_row(blk + 1), my_it == 0, beta);
+        // implicit barrier: the forward sweep reads other blocks' t
         // Forward sweep, u = L1^-1 (p^ + K t + E t), so that A^ p^ = t + u; and, once the
         // residual is predicted within kCheckMargin of the tolerance, on the same lower
         // entries the true residual r = L1 r^ of the current iterate.
         const bool check = ratio * my_rho <= kCheckMargin * my_tol2;
 #pragma omp for schedule(static)
         for (int blk = 0; blk < nb; ++blk) {
-          const int lo = first_row(blk), hi = first_row(blk + 1);
-          double pq_c = 0, rr_c = 0;
-          for (int i = lo; i < hi; ++i) {
-            const double et = products(inner, val, outer[i], in_lo[i], t) + products(inner, val, in_hi[i], outer[i + 1], t);
-            const double ui =
-                sweep_row(inner, val, in_lo[i], diag_at[i], diag_at[i] - 1, u, ph[i] + kd[i] * t[i] + et, winv[i]);
-            u[i] = ui;
-            pq_c += ph[i] * (t[i] + ui);
-            if (check) {
-              const double ri = w[i] * rh[i] + products(inner, val, in_lo[i], diag_at[i], rh);
-              rr_c += ri * ri;
-            }
-          }
-          part_a_[static_cast<std::size_t>(blk)] = pq_c;
-          part_b_[static_cast<std::size_t>(blk)] = rr_c;
+          const ssor_kernels::Sums sums = forward_(pk, vec, first_row(blk), first_row(blk + 1), check);
+          part_a_[static_cast<std::size_t>(blk)] = sums.a;
+          part_b_[static_cast<std::size_t>(blk)] = sums.b;
         }  // implicit barrier
         if (check) {
           my_rr = total(part_b_);
@@ -145,15 +170,7 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
         // x = L1^-T x^ moves by alpha t; r^ by alpha A^ p^ = alpha (t + u).
 #pragma omp for schedule(static)
         for (int blk = 0; blk < nb; ++blk) {
-          const int lo = first_row(blk), hi = first_row(blk + 1);
-          double rz_c = 0;
-          for (int i = lo; i < hi; ++i) {
-            xv[i] += alpha * t[i];
-            rh[i] -= alpha * (t[i] + u[i]);
-            zh[i] = w[i] * rh[i];
-            rz_c += rh[i] * zh[i];
-          }
-          part_c_[static_cast<std::size_t>(blk)] = rz_c;
+          part_c_[static_cast<std::size_t>(blk)] = ssor_kernels::update(pk, vec, first_row(blk), first_row(blk + 1), alpha);
         }  // implicit barrier
         const double rho_new = total(part_c_);
         beta = rho_new / my_rho;
@@ -170,6 +187,7 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
       it = my_it;
     }
   }
+  std::copy(x_.data(), x_.data() + n, x.data());
   if (!ok) {
     if (!fallback_) fallback_ = make_pressure_solver({SolverType::CgJacobi, tol_, max_it_});
     return fallback_->solve(A, b, x);

@@ -6,8 +6,8 @@
 // Why: CG-Jacobi's iterations were 59 % of a 5 mm dam-break step (120 a step); multigrid's
 // V-cycle costs four products per iteration and did not pay below a few thousand unknowns.
 //
-// Splitting. Rows are cut into kBlocks contiguous blocks (one at fewer than kParallelRows
-// rows); L~ is the strictly lower part of A inside the blocks, E the entries between blocks,
+// Splitting. Rows are cut into kBlocks contiguous blocks of about equal entry counts (one
+// at fewer than kParallelRows rows); L~ is the strictly lower part of A inside the blocks, E the entries between blocks,
 // D the diagonal, W = D / omega and L1 = W + L~. Then A = L1 + L1^T + K + E with
 // K = D - 2W, and the preconditioner is M = L1 W^-1 L1^T (block SSOR: Gauss-Seidel inside a
 // block, Jacobi between blocks; symmetric positive definite for 0 < omega < 2).
@@ -20,8 +20,13 @@
 // the other solvers.
 //
 // The blocks do not depend on the thread count, and their partial sums are added in block
-// order: the same bits on one thread as on many. All buffers only grow.
+// order: the same bits on one thread as on many. The sweeps read rows packed at set-up
+// (ssor_kernels.hpp) and sum each in four lanes of fused multiply-adds; where the CPU has
+// AVX2 and FMA the lanes are gathered four entries at a time, with the same bits as the
+// baseline build of the same kernels. All buffers only grow.
 #include "scour/fluid/pressure_solver.hpp"
+
+#include "ssor_kernels.hpp"
 
 #include <memory>
 #include <vector>
@@ -30,9 +35,11 @@ namespace scour::fluid {
 
 class SsorCg final : public PressureSolver {
  public:
-  explicit SsorCg(const SolverParams& p) : tol_(p.tolerance), max_it_(p.max_iterations) {}
+  explicit SsorCg(const SolverParams& p);
   SolveStats solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
   std::string_view name() const override { return "cg-ssor"; }
+  // Whether the sweeps run the AVX2 + FMA kernels (SolverParams::vector_kernels and the CPU).
+  bool vector_kernels() const { return vector_; }
 
   static constexpr double kOmega = 1.5;
   // The true residual costs a third of an iteration; it is summed only once |r|^2, predicted
@@ -43,16 +50,21 @@ class SsorCg final : public PressureSolver {
   static constexpr int kParallelRows = 2048;  // fewer rows: one block, one thread
 
  private:
-  // Positions in each row (rows sorted by column): the first entry inside the row's block,
-  // the diagonal, the first entry past the block.
-  std::vector<int> in_lo_, diag_at_, in_hi_;
+  // The packed rows (ssor_kernels::Packed) and the vectors of the iteration.
+  std::vector<int> col_, seg_, near_col_;
+  std::vector<double> val_, near_val_;
   std::vector<double> w_, winv_, k_;  // W, W^-1, K = D - 2W
-  std::vector<double> rh_, zh_, ph_, t_, u_;
+  std::vector<double> x_, rh_, zh_, ph_, t_, u_;
   std::vector<double> part_a_, part_b_, part_c_;  // per-block partial sums
   std::vector<unsigned char> ok_;                 // per block: rows sorted, diagonal > 0
+  std::vector<int> block_start_;                  // first row of each block, and n
   // For a matrix whose rows are not sorted or lack a positive diagonal (never one assembled
   // by assemble_ppe): CG-Jacobi, made on first need.
   std::unique_ptr<PressureSolver> fallback_;
+  ssor_kernels::SetupFn setup_ = nullptr;
+  ssor_kernels::BackwardFn backward_ = nullptr;
+  ssor_kernels::ForwardFn forward_ = nullptr;
+  bool vector_ = false;
   double tol_;
   int max_it_;
 };

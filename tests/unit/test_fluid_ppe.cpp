@@ -9,6 +9,7 @@
 
 #include <omp.h>
 
+#include <cstring>
 #include <random>
 
 using namespace scour::fluid;
@@ -285,6 +286,56 @@ TEST(fluid_ppe, ssor_cg_warm_starts_meet_the_tolerance) {
   }
   const SolveStats again = ssor->solve(sys.A, b, x);
   EXPECT_LE(again.iterations, 1);
+}
+
+// The SSOR sweeps run on AVX2 + FMA where the CPU has them (SolverParams::vector_kernels)
+// and on the baseline build of the same kernels otherwise. Both sum each packed row in the
+// same four lanes of fused multiply-adds, so a run gives the same bits on either. Checked on
+// one and on two row blocks, cold and warm-started, and on blocks with holes (a fifth of
+// the particles out of the system: rows of every length, some with no lower or no upper
+// part): the same iterations, the same bits, and the tolerance met.
+TEST(fluid_ppe, ssor_cg_vector_kernels_give_the_baseline_bits) {
+  if (!ssor_vector_kernels_available()) GTEST_SKIP() << "this CPU has no AVX2 + FMA";
+  const double l0 = 0.01;
+  const double tol = 1e-8;
+  for (const int side : {30, 70}) {
+    for (const bool holes : {false, true}) {
+      SCOPED_TRACE(testing::Message() << side << (holes ? " with holes" : ""));
+      Scene s = block(side, side, l0, 23);
+      if (holes) {
+        std::mt19937 rng(29);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        for (std::size_t i = 0; i < s.x.size(); ++i)
+          if (s.unknown[i] && u(rng) < 0.2) s.unknown[i] = 0;
+      }
+      PpeSystem sys = assemble(s, l0);
+      Eigen::VectorXd b_warm = sys.b;
+      std::mt19937 rng(31);
+      std::uniform_real_distribution<double> u(0.99, 1.01);
+      for (Eigen::Index i = 0; i < b_warm.size(); ++i) b_warm[i] *= u(rng);
+      std::vector<Eigen::VectorXd> results;
+      std::vector<int> iterations;
+      for (const bool vector : {true, false}) {
+        SolverParams p{SolverType::CgSsor, tol, 100000};
+        p.vector_kernels = vector;
+        auto solver = make_pressure_solver(p);
+        Eigen::VectorXd x = Eigen::VectorXd::Zero(sys.A.rows());
+        for (const Eigen::VectorXd* b : {&sys.b, &b_warm}) {
+          const SolveStats st = solver->solve(sys.A, *b, x);
+          ASSERT_TRUE(st.converged);
+          EXPECT_LE((*b - sys.A * x).norm(), tol * b->norm());
+          results.push_back(x);
+          iterations.push_back(st.iterations);
+        }
+      }
+      for (std::size_t k = 0; k < 2; ++k) {
+        EXPECT_EQ(iterations[k], iterations[k + 2]) << (k == 0 ? "cold" : "warm");
+        ASSERT_EQ(results[k].size(), results[k + 2].size());
+        EXPECT_EQ(0, std::memcmp(results[k].data(), results[k + 2].data(), sizeof(double) * results[k].size()))
+            << (k == 0 ? "cold" : "warm") << ": the two builds of the kernels differ";
+      }
+    }
+  }
 }
 
 // A matrix the sweeps cannot use (a row whose columns are not in increasing order; never one

@@ -22,6 +22,9 @@ struct SolverParams {
   SolverType type = SolverType::Auto;
   double tolerance = 1e-8;  // relative residual |b - Ax| / |b|
   int max_iterations = 2000;
+  // cg-ssor: run its sweeps on AVX2 + FMA where the CPU has them. The results are the same
+  // bit for bit either way; false is for checking exactly that.
+  bool vector_kernels = true;
 };
 
 struct SolveStats {
@@ -39,5 +42,8 @@ class PressureSolver {
 };
 
 std::unique_ptr<PressureSolver> make_pressure_solver(const SolverParams& p);
+
+// Whether this build and CPU run cg-ssor's sweeps on AVX2 + FMA (SolverParams::vector_kernels).
+bool ssor_vector_kernels_available();
 
 }  // namespace scour::fluid

@@ -1,0 +1,68 @@
+#pragma once
+// The data the block-SSOR kernels work on (ssor_cg.cpp, ssor_kernels.inc), in plain pointers
+// so that the kernels can be compiled once per instruction set.
+//
+// Packed rows. The sweeps read each row in three segments, copied out of the CSR matrix at
+// set-up: U, the entries right of the diagonal inside the row's block; L, those left of it
+// inside the block; E, those in other blocks. The entry of U and of L next to the diagonal
+// (the value the row just before wrote) is kept apart and applied last, in one fused
+// multiply-add, so the row's other products need not wait for it. Each segment is padded to
+// a multiple of four with zero entries whose column is n, where every gathered vector holds
+// a zero.
+namespace scour::fluid::ssor_kernels {
+
+struct Matrix {
+  const int* outer;
+  const int* inner;
+  const double* val;
+  int n;
+};
+
+struct Packed {
+  int* col;
+  double* val;
+  int* seg;        // per row i: seg[4i..4i+3] = starts of U, L, E and the end of E
+  int* near_col;   // per row i: [2i] the U entry next to the diagonal, [2i+1] the L one (n: none)
+  double* near_val;
+  double* w;       // W = D / omega
+  double* winv;    // W^-1
+  double* k;       // K = D - 2W
+};
+
+struct Vectors {
+  const double* b;
+  double* x;   // the iterate (n + 1 long, [n] = 0)
+  double* rh;  // r^ = L1^-1 r (n + 1 long, [n] = 0)
+  double* zh;  // z^ = W r^
+  double* ph;  // p^
+  double* t;   // t = L1^-T p^ (n + 1 long, [n] = 0)
+  double* u;   // u = L1^-1 (p^ + K t + E t) (n + 1 long, [n] = 0)
+};
+
+struct Sums {
+  double a = 0, b = 0, c = 0;
+  bool ok = true;
+};
+
+// Packs rows [lo, hi) from entry `base` on, and for them computes r = b - Ax, r^ and z^.
+// Sums: a = |b|^2, b = |r|^2, c = r^ . z^; ok = rows sorted by column with a positive diagonal.
+using SetupFn = Sums (*)(const Matrix& m, const Packed& p, const Vectors& v, int lo, int hi, int base, double omega);
+// t = L1^-T p^ on rows [lo, hi), p^ = z^ (first) or z^ + beta p^ updated on the way.
+using BackwardFn = void (*)(const Packed& p, const Vectors& v, int lo, int hi, bool first, double beta);
+// u = L1^-1 (p^ + K t + E t) on rows [lo, hi). Sums: a = p^ . (t + u); with `check`, b = |r|^2
+// of the true residual r = L1 r^.
+using ForwardFn = Sums (*)(const Packed& p, const Vectors& v, int lo, int hi, bool check);
+
+// x += alpha t, r^ -= alpha (t + u), z^ = W r^ on rows [lo, hi); returns their r^ . z^.
+inline double update(const Packed& p, const Vectors& v, int lo, int hi, double alpha) {
+  double rz = 0;
+  for (int i = lo; i < hi; ++i) {
+    v.x[i] += alpha * v.t[i];
+    v.rh[i] -= alpha * (v.t[i] + v.u[i]);
+    v.zh[i] = p.w[i] * v.rh[i];
+    rz += v.rh[i] * v.zh[i];
+  }
+  return rz;
+}
+
+}  // namespace scour::fluid::ssor_kernels
