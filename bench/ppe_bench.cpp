@@ -10,6 +10,8 @@
 #include "scour/fluid/ppe.hpp"
 #include "scour/fluid/pressure_solver.hpp"
 
+#include "ppe_block.hpp"
+
 #include <omp.h>
 
 #include <chrono>
@@ -19,41 +21,8 @@
 
 using namespace scour::fluid;
 
-namespace {
-double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
-
-PpeSystem make_system(int side, double l0) {
-  std::vector<Vec<2>> x;
-  std::vector<std::uint8_t> unknown, dirichlet;
-  std::vector<double> density, pnd;
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> jit(-0.1 * l0, 0.1 * l0), u(0.98, 1.02);
-  const auto ref = lattice_reference<2>(2.1 * l0, l0), lap = lattice_reference<2>(3.1 * l0, l0);
-  for (int j = 0; j < side; ++j)
-    for (int i = 0; i < side; ++i) {
-      x.emplace_back(i * l0 + jit(rng), j * l0 + jit(rng));
-      const bool top = j == side - 1;
-      unknown.push_back(!top);
-      dirichlet.push_back(top);
-      density.push_back(1000.0);
-      pnd.push_back(ref.n0 * u(rng));
-    }
-  NeighbourGrid<2> g;
-  g.build(std::span<const Vec<2>>(x), 3.6 * l0, Vec<2>(-l0, -l0), Vec<2>(side * l0, side * l0));
-  PpeInput in;
-  in.re = 3.1 * l0;
-  in.n0_lap = lap.n0;
-  in.lambda = lap.lambda;
-  in.n0_source = ref.n0;
-  in.dt = 1e-3;
-  in.l0 = l0;
-  in.relaxation = 0.2;
-  in.compressibility = 0.45e-9;
-  PpeSystem sys;
-  assemble_ppe<2>(x, g.list(), unknown, dirichlet, density, pnd, {}, in, sys);
-  return sys;
-}
-}  // namespace
+using scour::bench::make_system;
+using scour::bench::now;
 
 int main() {
   std::printf("unknowns,nnz,solver,threads,start,setup_and_solve_ms,iterations,residual\n");
