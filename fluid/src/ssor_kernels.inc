@@ -57,11 +57,13 @@ inline int put_padded(const ssor_kernels::Matrix& m, const ssor_kernels::Packed&
   const int len = to - from;
   if (len == 0) return pos;
   const int padded = (len + 3) & ~3;
-  for (int l = 0; l < padded; ++l) {
-    const bool in = l < len;
-    const int src = in ? from + l : from;
-    p.col[pos + l] = in ? m.inner[src] : m.n;
-    p.val[pos + l] = in ? m.val[src] : 0.0;
+  for (int l = 0; l < len; ++l) {
+    p.col[pos + l] = m.inner[from + l];
+    p.val[pos + l] = m.val[from + l];
+  }
+  for (int l = len; l < padded; ++l) {
+    p.col[pos + l] = m.n;
+    p.val[pos + l] = 0.0;
   }
   return pos + padded;
 }
@@ -75,16 +77,15 @@ inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_
     const int begin = m.outer[i], end = m.outer[i + 1];
     // One pass without branches: the entries left of the block, left of the diagonal and
     // left of the block's end (positions, once the row is known to be sorted), and sortedness.
-    int below_lo = 0, below_i = 0, below_hi = 0, prev = -1;
-    bool sorted = true;
+    int below_lo = 0, below_i = 0, below_hi = 0, unsorted = 0;
     for (int k = begin; k < end; ++k) {
       const int c = m.inner[k];
       below_lo += c < lo;
       below_i += c < i;
       below_hi += c < hi;
-      sorted &= c > prev;
-      prev = c;
     }
+    for (int k = begin + 1; k < end; ++k) unsorted += m.inner[k] <= m.inner[k - 1];
+    const bool sorted = unsorted == 0 && (begin == end || m.inner[begin] >= 0);
     const int a = begin + below_lo, d = begin + below_i, h = begin + below_hi;
     const bool has_diag = d < end && m.inner[d] == i;
     const int u0 = has_diag ? d + 1 : d;  // first entry right of the diagonal
