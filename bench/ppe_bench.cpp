@@ -5,18 +5,13 @@
 //
 // The system is the one the solver sees: a square block of water particles (jittered by
 // ±0.1 l0) with its top row as free surface, r_e = 3.1 l0, source from a PND perturbation.
-#include "scour/fluid/kernel.hpp"
-#include "scour/fluid/neighbour_grid.hpp"
-#include "scour/fluid/ppe.hpp"
 #include "scour/fluid/pressure_solver.hpp"
 
 #include "ppe_block.hpp"
 
 #include <omp.h>
 
-#include <chrono>
 #include <cstdio>
-#include <random>
 #include <string>
 
 using namespace scour::fluid;

@@ -59,7 +59,6 @@ SsorCg::SsorCg(const SolverParams& p) : tol_(p.tolerance), max_it_(p.max_iterati
     setup_ = &ssor_avx2::setup_block;
     backward_ = &ssor_avx2::backward_block;
     forward_ = &ssor_avx2::forward_block;
-    vector_ = true;
     return;
   }
 #endif

@@ -7,9 +7,9 @@
 // V-cycle costs four products per iteration and did not pay below a few thousand unknowns.
 //
 // Splitting. Rows are cut into kBlocks contiguous blocks of about equal entry counts (one
-// at fewer than kParallelRows rows); L~ is the strictly lower part of A inside the blocks, E the entries between blocks,
-// D the diagonal, W = D / omega and L1 = W + L~. Then A = L1 + L1^T + K + E with
-// K = D - 2W, and the preconditioner is M = L1 W^-1 L1^T (block SSOR: Gauss-Seidel inside a
+// at fewer than kParallelRows rows); L~ is the strictly lower part of A inside the blocks,
+// E the entries between blocks, D the diagonal, W = D / omega and L1 = W + L~. Then
+// A = L1 + L1^T + K + E with K = D - 2W, and the preconditioner is M = L1 W^-1 L1^T (block SSOR: Gauss-Seidel inside a
 // block, Jacobi between blocks; symmetric positive definite for 0 < omega < 2).
 //
 // Eisenstat (1981): CG on A^ = L1^-1 A L1^-T with the diagonal preconditioner W gives the
@@ -38,8 +38,6 @@ class SsorCg final : public PressureSolver {
   explicit SsorCg(const SolverParams& p);
   SolveStats solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
   std::string_view name() const override { return "cg-ssor"; }
-  // Whether the sweeps run the AVX2 + FMA kernels (SolverParams::vector_kernels and the CPU).
-  bool vector_kernels() const { return vector_; }
 
   static constexpr double kOmega = 1.5;
   // The true residual costs a third of an iteration; it is summed only once |r|^2, predicted
@@ -64,7 +62,6 @@ class SsorCg final : public PressureSolver {
   ssor_kernels::SetupFn setup_ = nullptr;
   ssor_kernels::BackwardFn backward_ = nullptr;
   ssor_kernels::ForwardFn forward_ = nullptr;
-  bool vector_ = false;
   double tol_;
   int max_it_;
 };

@@ -50,22 +50,23 @@ inline void lanes2(const int* col, const double* val, int from, int to, const do
 #endif
 }
 
-// Copies entries [from, to) of a CSR row to the packed arrays at pos, padded to a multiple of
-// four with zero entries at column n; returns the position past the padding. One loop of a
-// length known up front, not a copy and a pad each ending on a data-dependent branch.
-inline int put_padded(const ssor_kernels::Matrix& m, const ssor_kernels::Packed& p, int from, int to, int pos) {
-  const int len = to - from;
-  if (len == 0) return pos;
-  const int padded = (len + 3) & ~3;
-  for (int l = 0; l < len; ++l) {
-    p.col[pos + l] = m.inner[from + l];
-    p.val[pos + l] = m.val[from + l];
+// Copies entries [from, to) of a CSR row to the packed arrays at pos; returns the position
+// past them.
+inline int put(const ssor_kernels::Matrix& m, const ssor_kernels::Packed& p, int from, int to, int pos) {
+  for (int k = from; k < to; ++k, ++pos) {
+    p.col[pos] = m.inner[k];
+    p.val[pos] = m.val[k];
   }
-  for (int l = len; l < padded; ++l) {
-    p.col[pos + l] = m.n;
-    p.val[pos + l] = 0.0;
+  return pos;
+}
+
+// Pads the segment that started at `start` to a multiple of four with zero entries at column n.
+inline int pad(const ssor_kernels::Packed& p, int start, int pos, int n) {
+  for (; ((pos - start) & 3) != 0; ++pos) {
+    p.col[pos] = n;
+    p.val[pos] = 0.0;
   }
-  return pos + padded;
+  return pos;
 }
 
 inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_kernels::Packed& p,
@@ -75,8 +76,8 @@ inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_
   int pos = base;
   for (int i = lo; i < hi; ++i) {
     const int begin = m.outer[i], end = m.outer[i + 1];
-    // One pass without branches: the entries left of the block, left of the diagonal and
-    // left of the block's end (positions, once the row is known to be sorted), and sortedness.
+    // Without branches: the entries left of the block, left of the diagonal and left of the
+    // block's end (positions, once the row is known to be sorted); then sortedness.
     int below_lo = 0, below_i = 0, below_hi = 0, unsorted = 0;
     for (int k = begin; k < end; ++k) {
       const int c = m.inner[k];
@@ -85,12 +86,11 @@ inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_
       below_hi += c < hi;
     }
     for (int k = begin + 1; k < end; ++k) unsorted += m.inner[k] <= m.inner[k - 1];
-    const bool sorted = unsorted == 0 && (begin == end || m.inner[begin] >= 0);
     const int a = begin + below_lo, d = begin + below_i, h = begin + below_hi;
     const bool has_diag = d < end && m.inner[d] == i;
     const int u0 = has_diag ? d + 1 : d;  // first entry right of the diagonal
     const double dii = has_diag ? m.val[d] : 0.0;
-    s.ok = s.ok && sorted && dii > 0;
+    s.ok = s.ok && unsorted == 0 && dii > 0;
     p.w[i] = dii / omega;
     p.winv[i] = dii > 0 ? omega / dii : 0.0;
     p.k[i] = dii - 2.0 * p.w[i];
@@ -100,30 +100,16 @@ inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_
     p.near_col[2 * i] = has_u ? m.inner[u0] : n;
     p.near_val[2 * i] = has_u ? m.val[u0] : 0.0;
     seg[0] = pos;
-    pos = put_padded(m, p, has_u ? u0 + 1 : h, h, pos);
+    pos = pad(p, seg[0], put(m, p, has_u ? u0 + 1 : h, h, pos), n);
     // L: its last entry (the column next below i) apart.
     const bool has_l = a < d;
     p.near_col[2 * i + 1] = has_l ? m.inner[d - 1] : n;
     p.near_val[2 * i + 1] = has_l ? m.val[d - 1] : 0.0;
     seg[1] = pos;
-    pos = put_padded(m, p, a, has_l ? d - 1 : a, pos);
+    pos = pad(p, seg[1], put(m, p, a, has_l ? d - 1 : a, pos), n);
     // E: the entries in other blocks, left and right (few rows have any).
     seg[2] = pos;
-    if (begin < a || h < end) {
-      const int len = (a - begin) + (end - h);
-      for (int k = begin; k < a; ++k, ++pos) {
-        p.col[pos] = m.inner[k];
-        p.val[pos] = m.val[k];
-      }
-      for (int k = h; k < end; ++k, ++pos) {
-        p.col[pos] = m.inner[k];
-        p.val[pos] = m.val[k];
-      }
-      for (int l = len; (l & 3) != 0; ++l, ++pos) {
-        p.col[pos] = n;
-        p.val[pos] = 0.0;
-      }
-    }
+    pos = pad(p, seg[2], put(m, p, h, end, put(m, p, begin, a, pos)), n);
     seg[3] = pos;
     // r = b - Ax of the warm start on the packed row (x is n + 1 long here, [n] = 0), and
     // r^ = L1^-1 r by forward substitution.
