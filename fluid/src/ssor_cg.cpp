@@ -84,9 +84,12 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
     (*v)[un] = 0.0;
   }
   for (auto* v : {&zh_, &ph_}) v->resize(un);
+  static_assert(kBlocks % 2 == 0 && kBlocks <= ssor_kernels::kMaxBlocks, "two phases of equal block counts");
   const int nb = n >= kParallelRows ? kBlocks : 1;
+  const int phases = nb > 1 ? 2 : 1, per_phase = nb / phases;
   for (auto* v : {&part_a_, &part_b_, &part_c_}) v->resize(static_cast<std::size_t>(nb));
   ok_.resize(static_cast<std::size_t>(nb));
+  e_.resize(static_cast<std::size_t>(nb));
   // Block k's packed entries start at outer[lo] + 9 lo: a row keeps at most its off-diagonal
   // entries and pads each of its three segments by at most three.
   const std::size_t cap = static_cast<std::size_t>(A.nonZeros()) + 9 * un;
@@ -106,7 +109,9 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
     block_start_[static_cast<std::size_t>(blk)] = static_cast<int>(std::lower_bound(o, o + n, target) - o);
   }
   const int* starts = block_start_.data();
-  auto first_row = [starts](int blk) { return starts[blk]; };
+  const ssor_kernels::Blocks blocks{starts, nb};
+  // The blocks of a phase are q = phase, phase + 2, ...: the j-th of them is phases j + phase.
+  auto block_of = [phases](int phase, int j) { return phases * j + phase; };
 
   ssor_kernels::Matrix m{A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr(), n};
   ssor_kernels::Packed pk{col_.data(), val_.data(), seg_.data(), near_col_.data(), near_val_.data(),
@@ -119,21 +124,31 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
   int it = 0;
   bool ok = true;
   // One OpenMP team for the whole solve; every thread sums the block partials itself, in
-  // block order, so all hold the same alpha, beta and residual and take the same exit.
+  // block order, so all hold the same alpha, beta and residual and take the same exit. Each
+  // phase's loop is over its blocks with a static schedule, so a thread gets the same block
+  // of a phase in every loop (OpenMP's rule for static loops of one trip count), which the
+  // one `nowait` below relies on.
 #pragma omp parallel if (nb > 1)
   {
-    // Set-up: the packed rows, the residual of the warm start r = b - Ax, r^ = L1^-1 r, z^ = W r^.
+    // Set-up: the packed rows, the residual of the warm start r = b - Ax, r^ = L1^-1 r, z^ = W r^
+    // (phase by phase: r^ of a phase-1 row reads the phase-0 rows).
+    for (int phase = 0; phase < phases; ++phase) {
 #pragma omp for schedule(static)
+      for (int j = 0; j < per_phase; ++j) {
+        const int blk = block_of(phase, j);
+        const ssor_kernels::Sums sums = setup_(m, pk, vec, blocks, blk, m.outer[starts[blk]] + 9 * starts[blk], kOmega);
+        part_a_[static_cast<std::size_t>(blk)] = sums.a;
+        part_b_[static_cast<std::size_t>(blk)] = sums.b;
+        part_c_[static_cast<std::size_t>(blk)] = sums.c;
+        ok_[static_cast<std::size_t>(blk)] = sums.ok;
+        e_[static_cast<std::size_t>(blk)] = sums.e;
+      }  // implicit barrier
+    }
+    bool my_ok = true, any_e = false;
     for (int blk = 0; blk < nb; ++blk) {
-      const int lo = first_row(blk), hi = first_row(blk + 1);
-      const ssor_kernels::Sums sums = setup_(m, pk, vec, lo, hi, m.outer[lo] + 9 * lo, kOmega);
-      part_a_[static_cast<std::size_t>(blk)] = sums.a;
-      part_b_[static_cast<std::size_t>(blk)] = sums.b;
-      part_c_[static_cast<std::size_t>(blk)] = sums.c;
-      ok_[static_cast<std::size_t>(blk)] = sums.ok;
-    }  // implicit barrier
-    bool my_ok = true;
-    for (unsigned char o : ok_) my_ok = my_ok && o;
+      my_ok = my_ok && ok_[static_cast<std::size_t>(blk)];
+      any_e = any_e || e_[static_cast<std::size_t>(blk)];
+    }
     const double my_bb = total(part_a_);
     const double my_tol2 = tol_ * tol_ * my_bb;
     double my_rr = total(part_b_), my_rho = total(part_c_), beta = 0;
@@ -141,21 +156,35 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
     int my_it = 0;
     if (my_ok && my_bb != 0 && my_rr > my_tol2) {
       for (;;) {
-        // Backward sweep, t = L1^-T p^, with the direction update p^ = z^ + beta p^ on the
-        // way (each row reads only its own p^).
+        // Backward sweep, t = L1^-T p^, the last phase first, with the direction update
+        // p^ = z^ + beta p^ on the way (each row reads only its own p^).
+        for (int phase = phases - 1; phase > 0; --phase) {
 #pragma omp for schedule(static)
-        for (int blk = 0; blk < nb; ++blk) backward_(pk, vec, first_row(blk), first_row(blk + 1), my_it == 0, beta);
-        // implicit barrier: the forward sweep reads other blocks' t
-        // Forward sweep, u = L1^-1 (p^ + K t + E t), so that A^ p^ = t + u; and, once the
-        // residual is predicted within kCheckMargin of the tolerance, on the same lower
-        // entries the true residual r = L1 r^ of the current iterate.
+          for (int j = 0; j < per_phase; ++j) {
+            const int blk = block_of(phase, j);
+            backward_(pk, vec, starts[blk], starts[blk + 1], my_it == 0, beta);
+          }  // implicit barrier: the next phase reads this one's t
+        }
+        // Phase 0 last. Without entries between blocks of one phase, the forward sweep of a
+        // phase-0 block reads only its own rows' t: no barrier (the same thread has the block).
+#pragma omp for schedule(static) nowait
+        for (int j = 0; j < per_phase; ++j) backward_(pk, vec, starts[block_of(0, j)], starts[block_of(0, j) + 1], my_it == 0, beta);
+        if (any_e) {
+#pragma omp barrier
+        }
+        // Forward sweep, u = L1^-1 (p^ + K t + E t), phase 0 first, so that A^ p^ = t + u; and,
+        // once the residual is predicted within kCheckMargin of the tolerance, on the same
+        // lower entries the true residual r = L1 r^ of the current iterate.
         const bool check = ratio * my_rho <= kCheckMargin * my_tol2;
+        for (int phase = 0; phase < phases; ++phase) {
 #pragma omp for schedule(static)
-        for (int blk = 0; blk < nb; ++blk) {
-          const ssor_kernels::Sums sums = forward_(pk, vec, first_row(blk), first_row(blk + 1), check);
-          part_a_[static_cast<std::size_t>(blk)] = sums.a;
-          part_b_[static_cast<std::size_t>(blk)] = sums.b;
-        }  // implicit barrier
+          for (int j = 0; j < per_phase; ++j) {
+            const int blk = block_of(phase, j);
+            const ssor_kernels::Sums sums = forward_(pk, vec, starts[blk], starts[blk + 1], check);
+            part_a_[static_cast<std::size_t>(blk)] = sums.a;
+            part_b_[static_cast<std::size_t>(blk)] = sums.b;
+          }  // implicit barrier: the next phase reads this one's u
+        }
         if (check) {
           my_rr = total(part_b_);
           ratio = my_rho > 0 ? my_rr / my_rho : 0.0;
@@ -169,7 +198,7 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
         // x = L1^-T x^ moves by alpha t; r^ by alpha A^ p^ = alpha (t + u).
 #pragma omp for schedule(static)
         for (int blk = 0; blk < nb; ++blk) {
-          part_c_[static_cast<std::size_t>(blk)] = ssor_kernels::update(pk, vec, first_row(blk), first_row(blk + 1), alpha);
+          part_c_[static_cast<std::size_t>(blk)] = ssor_kernels::update(pk, vec, starts[blk], starts[blk + 1], alpha);
         }  // implicit barrier
         const double rho_new = total(part_c_);
         beta = rho_new / my_rho;

@@ -7,10 +7,16 @@
 // V-cycle costs four products per iteration and did not pay below a few thousand unknowns.
 //
 // Splitting. Rows are cut into kBlocks contiguous blocks of about equal entry counts (one
-// at fewer than kParallelRows rows); L~ is the strictly lower part of A inside the blocks,
-// E the entries between blocks, D the diagonal, W = D / omega and L1 = W + L~. Then
-// A = L1 + L1^T + K + E with K = D - 2W, and the preconditioner is M = L1 W^-1 L1^T (block SSOR: Gauss-Seidel inside a
-// block, Jacobi between blocks; symmetric positive definite for 0 < omega < 2).
+// at fewer than kParallelRows rows), in two phases: blocks 0, 2 are phase 0 and 1, 3 phase 1.
+// The sweeps take the rows in the order phase 0 (its blocks side by side, one thread each),
+// then phase 1, and L~ is the strictly lower part of A in that order: a row's entries in its
+// own block left of it and in the blocks of the earlier phase. E holds the entries between
+// blocks of the same phase (none where the blocks are thicker than the reach r_e, as on the
+// dam break; Jacobi between those rows otherwise), D the diagonal, W = D / omega and
+// L1 = W + L~. Then A = L1 + L1^T + K + E with K = D - 2W, and the preconditioner is
+// M = L1 W^-1 L1^T: SSOR of the reordered matrix where E is empty (symmetric positive
+// definite for 0 < omega < 2). Two blocks side by side with Jacobi between them, as before
+// (0e96d75 and earlier), took 54.3 iterations a step on the 5 mm dam break; this order 44.6.
 //
 // Eisenstat (1981): CG on A^ = L1^-1 A L1^-T with the diagonal preconditioner W gives the
 // iterates of CG on A with M, and A^ v = t + L1^-1 (v + K t + E t) with t = L1^-T v: one
@@ -44,7 +50,7 @@ class SsorCg final : public PressureSolver {
   // from r^ . z^ (= r M^-1 r) and their ratio when last summed, is within this factor of the
   // tolerance, and from then on every iteration.
   static constexpr double kCheckMargin = 100.0;
-  static constexpr int kBlocks = 2;           // row blocks (= the cores we target)
+  static constexpr int kBlocks = 4;           // row blocks: two phases of two (the cores we target)
   static constexpr int kParallelRows = 2048;  // fewer rows: one block, one thread
 
  private:
@@ -55,6 +61,7 @@ class SsorCg final : public PressureSolver {
   std::vector<double> x_, rh_, zh_, ph_, t_, u_;
   std::vector<double> part_a_, part_b_, part_c_;  // per-block partial sums
   std::vector<unsigned char> ok_;                 // per block: rows sorted, diagonal > 0
+  std::vector<unsigned char> e_;                  // per block: entries in another block of its phase
   std::vector<int> block_start_;                  // first row of each block, and n
   // For a matrix whose rows are not sorted or lack a positive diagonal (never one assembled
   // by assemble_ppe): CG-Jacobi, made on first need.

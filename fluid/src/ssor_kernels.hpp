@@ -3,12 +3,13 @@
 // so that the kernels can be compiled once per instruction set.
 //
 // Packed rows. The sweeps read each row in three segments, copied out of the CSR matrix at
-// set-up: U, the entries right of the diagonal inside the row's block; L, those left of it
-// inside the block; E, those in other blocks. The entry of U and of L next to the diagonal
-// (the value the row just before wrote) is kept apart and applied last, in one fused
-// multiply-add, so the row's other products need not wait for it. Each segment is padded to
-// a multiple of four with zero entries whose column is n, where every gathered vector holds
-// a zero.
+// set-up: U, the entries right of the diagonal inside the row's block and those in the blocks
+// of the later phase; L, those left of it inside the block and those in the blocks of the
+// earlier phase; E, those in the other blocks of its own phase. The entry of U and of L next
+// to the diagonal (the value the row just before wrote) is kept apart and applied last, in
+// one fused multiply-add, so the row's other products need not wait for it. Each segment is
+// padded to a multiple of four with zero entries whose column is n, where every gathered
+// vector holds a zero.
 namespace scour::fluid::ssor_kernels {
 
 struct Matrix {
@@ -42,11 +43,23 @@ struct Vectors {
 struct Sums {
   double a = 0, b = 0, c = 0;
   bool ok = true;
+  bool e = false;  // set-up: some row has entries in another block of its phase
 };
 
-// Packs rows [lo, hi) from entry `base` on, and for them computes r = b - Ax, r^ and z^.
-// Sums: a = |b|^2, b = |r|^2, c = r^ . z^; ok = rows sorted by column with a positive diagonal.
-using SetupFn = Sums (*)(const Matrix& m, const Packed& p, const Vectors& v, int lo, int hi, int base, double omega);
+// Row blocks: block q is rows [start[q], start[q + 1]), count of them. With more than one,
+// even blocks are phase 0 and odd ones phase 1: the forward sweep does phase 0, then phase 1
+// (the backward sweep the reverse), and the blocks of one phase at the same time.
+inline constexpr int kMaxBlocks = 4;
+struct Blocks {
+  const int* start;
+  int count;
+};
+
+// Packs the rows of block blk from entry `base` on, and for them computes r = b - Ax, r^ and
+// z^ (r^ reads the blocks of earlier phases: they must be set up first). Sums: a = |b|^2,
+// b = |r|^2, c = r^ . z^; ok = rows sorted by column with a positive diagonal; e as above.
+using SetupFn = Sums (*)(const Matrix& m, const Packed& p, const Vectors& v, const Blocks& bl, int blk, int base,
+                         double omega);
 // t = L1^-T p^ on rows [lo, hi), p^ = z^ (first) or z^ + beta p^ updated on the way.
 using BackwardFn = void (*)(const Packed& p, const Vectors& v, int lo, int hi, bool first, double beta);
 // u = L1^-1 (p^ + K t + E t) on rows [lo, hi). Sums: a = p^ . (t + u); with `check`, b = |r|^2

@@ -69,24 +69,38 @@ inline int pad(const ssor_kernels::Packed& p, int start, int pos, int n) {
   return pos;
 }
 
+// Block q's phase (ssor_kernels::Blocks), restated here so that no inline function is shared
+// between the two builds.
+inline int phase(int q, int nb) { return nb > 1 ? q % 2 : 0; }
+
 inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_kernels::Packed& p,
-                                      const ssor_kernels::Vectors& v, int lo, int hi, int base, double omega) {
+                                      const ssor_kernels::Vectors& v, const ssor_kernels::Blocks& bl, int blk,
+                                      int base, double omega) {
   ssor_kernels::Sums s;
-  const int n = m.n;
+  const int n = m.n, nb = bl.count;
+  const int lo = bl.start[blk], hi = bl.start[blk + 1];
+  const int my_phase = phase(blk, nb);
+  // Block starts, those past the last block beyond every column.
+  int lim[ssor_kernels::kMaxBlocks];
+  for (int q = 0; q < ssor_kernels::kMaxBlocks; ++q) lim[q] = q < nb ? bl.start[q] : n + 1;
   int pos = base;
   for (int i = lo; i < hi; ++i) {
     const int begin = m.outer[i], end = m.outer[i + 1];
-    // Without branches: the entries left of the block, left of the diagonal and left of the
-    // block's end (positions, once the row is known to be sorted); then sortedness.
-    int below_lo = 0, below_i = 0, below_hi = 0, unsorted = 0;
+    // Without branches: for every block start, the entries left of it (positions, once the row
+    // is known to be sorted: block q's entries are [at[q], at[q + 1])), and those left of the
+    // diagonal; then sortedness.
+    static_assert(ssor_kernels::kMaxBlocks == 4, "the count below is written for four blocks");
+    int below_1 = 0, below_2 = 0, below_3 = 0, below_i = 0, unsorted = 0;
     for (int k = begin; k < end; ++k) {
       const int c = m.inner[k];
-      below_lo += c < lo;
+      below_1 += c < lim[1];
+      below_2 += c < lim[2];
+      below_3 += c < lim[3];
       below_i += c < i;
-      below_hi += c < hi;
     }
     for (int k = begin + 1; k < end; ++k) unsorted += m.inner[k] <= m.inner[k - 1];
-    const int a = begin + below_lo, d = begin + below_i, h = begin + below_hi;
+    const int at[ssor_kernels::kMaxBlocks + 1] = {begin, begin + below_1, begin + below_2, begin + below_3, end};
+    const int a = at[blk], d = begin + below_i, h = at[blk + 1];
     const bool has_diag = d < end && m.inner[d] == i;
     const int u0 = has_diag ? d + 1 : d;  // first entry right of the diagonal
     const double dii = has_diag ? m.val[d] : 0.0;
@@ -95,21 +109,31 @@ inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_
     p.winv[i] = dii > 0 ? omega / dii : 0.0;
     p.k[i] = dii - 2.0 * p.w[i];
     int* seg = p.seg + 4 * i;
-    // U: its first entry (the column next above i) apart, the rest packed.
+    // U: its first entry (the column next above i) apart, the rest of the row's block right of
+    // the diagonal, then the blocks of later phases.
     const bool has_u = u0 < h;
     p.near_col[2 * i] = has_u ? m.inner[u0] : n;
     p.near_val[2 * i] = has_u ? m.val[u0] : 0.0;
     seg[0] = pos;
-    pos = pad(p, seg[0], put(m, p, has_u ? u0 + 1 : h, h, pos), n);
-    // L: its last entry (the column next below i) apart.
+    pos = put(m, p, has_u ? u0 + 1 : h, h, pos);
+    for (int q = 0; q < nb; ++q)
+      if (phase(q, nb) > my_phase) pos = put(m, p, at[q], at[q + 1], pos);
+    pos = pad(p, seg[0], pos, n);
+    // L: the blocks of earlier phases, then the row's block left of the diagonal, its last
+    // entry (the column next below i) apart.
     const bool has_l = a < d;
     p.near_col[2 * i + 1] = has_l ? m.inner[d - 1] : n;
     p.near_val[2 * i + 1] = has_l ? m.val[d - 1] : 0.0;
     seg[1] = pos;
+    for (int q = 0; q < nb; ++q)
+      if (phase(q, nb) < my_phase) pos = put(m, p, at[q], at[q + 1], pos);
     pos = pad(p, seg[1], put(m, p, a, has_l ? d - 1 : a, pos), n);
-    // E: the entries in other blocks, left and right (few rows have any).
+    // E: the other blocks of the same phase (swept at the same time; Jacobi between them).
     seg[2] = pos;
-    pos = pad(p, seg[2], put(m, p, h, end, put(m, p, begin, a, pos)), n);
+    for (int q = 0; q < nb; ++q)
+      if (q != blk && phase(q, nb) == my_phase) pos = put(m, p, at[q], at[q + 1], pos);
+    pos = pad(p, seg[2], pos, n);
+    s.e = s.e || pos > seg[2];
     seg[3] = pos;
     // r = b - Ax of the warm start on the packed row (x is n + 1 long here, [n] = 0), and
     // r^ = L1^-1 r by forward substitution.
