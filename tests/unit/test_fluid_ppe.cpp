@@ -9,6 +9,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 
@@ -335,6 +336,148 @@ TEST(fluid_ppe, ssor_cg_vector_kernels_give_the_baseline_bits) {
             << (k == 0 ? "cold" : "warm") << ": the two builds of the kernels differ";
       }
     }
+  }
+}
+
+namespace {
+// Textbook SSOR-preconditioned CG on A (no Eisenstat form): z = M^-1 r with M = L1 W^-1 L1^T,
+// W = D / omega and L1 = W + the strictly lower part of P (A, or A with entries dropped) in
+// the sweep order `order` (order[k] = the row swept k-th), by two triangular solves; stops
+// once the recurrence's residual is within tol |b|. Returns the iterations (updates of x).
+int textbook_ssor_pcg_iterations(const SparseMatrix& A, const SparseMatrix& P, const Eigen::VectorXd& b,
+                                 const std::vector<int>& order, double omega, double tol) {
+  const auto n = static_cast<int>(A.rows());
+  std::vector<int> at(static_cast<std::size_t>(n));  // row -> its place in the order
+  for (int k = 0; k < n; ++k) at[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = k;
+  std::vector<Eigen::Triplet<double>> lower;
+  Eigen::VectorXd w(n);
+  for (int i = 0; i < n; ++i)
+    for (SparseMatrix::InnerIterator it(P, i); it; ++it) {
+      const int r = at[static_cast<std::size_t>(i)], c = at[static_cast<std::size_t>(it.col())];
+      if (r == c) w[r] = it.value() / omega;
+      if (c < r) lower.emplace_back(r, c, it.value());
+    }
+  for (int k = 0; k < n; ++k) lower.emplace_back(k, k, w[k]);
+  Eigen::SparseMatrix<double> l1(n, n);
+  l1.setFromTriplets(lower.begin(), lower.end());
+  const Eigen::SparseMatrix<double> l1t = l1.transpose();
+  auto permuted = [&](const Eigen::VectorXd& v) {
+    Eigen::VectorXd o(n);
+    for (int i = 0; i < n; ++i) o[at[static_cast<std::size_t>(i)]] = v[i];
+    return o;
+  };
+  auto back = [&](const Eigen::VectorXd& v) {
+    Eigen::VectorXd o(n);
+    for (int i = 0; i < n; ++i) o[i] = v[at[static_cast<std::size_t>(i)]];
+    return o;
+  };
+  auto precondition = [&](const Eigen::VectorXd& r) {
+    const Eigen::VectorXd y = l1.triangularView<Eigen::Lower>().solve(permuted(r));
+    const Eigen::VectorXd wy = w.cwiseProduct(y);
+    return back(l1t.triangularView<Eigen::Upper>().solve(wy));
+  };
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n), r = b, z = precondition(r), p = z;
+  double rz = r.dot(z);
+  for (int it = 1; it < 10000; ++it) {
+    const Eigen::VectorXd q = A * p;
+    const double alpha = rz / p.dot(q);
+    x += alpha * p;
+    r -= alpha * q;
+    if (r.norm() <= tol * b.norm()) return it;
+    z = precondition(r);
+    const double rz_new = r.dot(z);
+    p = z + (rz_new / rz) * p;
+    rz = rz_new;
+  }
+  return -1;
+}
+}  // namespace
+
+// cg-ssor's four row blocks in two phases (ssor_cg.hpp): blocks 0 and 2 are swept side by
+// side, then 1 and 3 with their values. Where the blocks of a phase share no entry, as here,
+// that is SSOR of the matrix in the order 0, 2, 1, 3 with nothing dropped: the solver takes
+// the iterations of the textbook SSOR-preconditioned CG in that order (within one, for the
+// round-off of the other form), and fewer than the same SSOR with the entries between
+// neighbouring blocks dropped would need (two blocks with Jacobi between them, the scheme
+// before: more iterations, which is what this test would see if a phase read stale values).
+TEST(fluid_ppe, ssor_cg_blocks_in_two_phases_are_ssor_of_the_reordered_matrix) {
+  const double l0 = 0.01;
+  Scene s = block(70, 70, l0, 37);
+  PpeSystem sys = assemble(s, l0);
+  const int n = static_cast<int>(sys.A.rows());
+  ASSERT_GE(n, 2048);  // SsorCg::kParallelRows: four blocks
+  // The cut SsorCg makes: block q starts at the first row whose entries begin at or past q/4.
+  const int* o = sys.A.outerIndexPtr();
+  int start[5] = {0, 0, 0, 0, n};
+  for (int q = 1; q < 4; ++q)
+    start[q] = static_cast<int>(std::lower_bound(o, o + n, static_cast<long>(sys.A.nonZeros()) * q / 4) - o);
+  auto block_of = [&](int row) { return static_cast<int>(std::upper_bound(start, start + 4, row) - start) - 1; };
+  for (int i = 0; i < n; ++i)
+    for (SparseMatrix::InnerIterator it(sys.A, i); it; ++it) {
+      const int bi = block_of(i), bj = block_of(static_cast<int>(it.col()));
+      ASSERT_FALSE(bi != bj && bi % 2 == bj % 2) << "blocks of one phase share entries: the scene is too small";
+    }
+  std::vector<int> phase_order;
+  for (const int q : {0, 2, 1, 3})
+    for (int i = start[q]; i < start[q + 1]; ++i) phase_order.push_back(i);
+  const double tol = 1e-8;
+  const ThreadedSolve ssor = solve_on_one_and_two_threads(SolverType::CgSsor, sys, tol);
+  EXPECT_LE((sys.b - sys.A * ssor.x).norm(), 1.05 * tol * sys.b.norm());
+  const int textbook = textbook_ssor_pcg_iterations(sys.A, sys.A, sys.b, phase_order, 1.5, tol);  // SsorCg::kOmega
+  EXPECT_NEAR(ssor.stats.iterations, textbook, 1);
+  // Two blocks side by side with Jacobi between them: SSOR of A without the entries that join
+  // the two halves, in the natural order.
+  const int half = static_cast<int>(std::lower_bound(o, o + n, static_cast<long>(sys.A.nonZeros()) / 2) - o);
+  std::vector<Eigen::Triplet<double>> kept;
+  for (int i = 0; i < n; ++i)
+    for (SparseMatrix::InnerIterator it(sys.A, i); it; ++it)
+      if ((i < half) == (it.col() < half)) kept.emplace_back(i, static_cast<int>(it.col()), it.value());
+  SparseMatrix split(n, n);
+  split.setFromTriplets(kept.begin(), kept.end());
+  std::vector<int> natural(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) natural[static_cast<std::size_t>(i)] = i;
+  const int jacobi_between = textbook_ssor_pcg_iterations(sys.A, split, sys.b, natural, 1.5, tol);
+  const int one_block = textbook_ssor_pcg_iterations(sys.A, sys.A, sys.b, natural, 1.5, tol);
+  // (At 0e96d75, two blocks with Jacobi between them, the solver took 65 here: jacobi_between.)
+  EXPECT_LT(ssor.stats.iterations, jacobi_between) << "one block in the natural order takes " << one_block;
+  EXPECT_LE(ssor.stats.iterations, one_block + 5) << "two phases against one block in the natural order";
+}
+
+// Blocks of one phase that share entries (rows in a random order: every block touches every
+// other) keep Jacobi between them, behind a barrier: the solve still gives CHOLMOD's solution,
+// the same bits on one thread as on two and with either build of the kernels.
+TEST(fluid_ppe, ssor_cg_with_coupled_blocks_of_one_phase_still_agrees_with_cholmod) {
+  const double l0 = 0.01;
+  Scene s = block(50, 50, l0, 41);
+  const PpeSystem lattice = assemble(s, l0);
+  const int n = static_cast<int>(lattice.A.rows());
+  ASSERT_GE(n, 2048);
+  std::vector<int> perm(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) perm[static_cast<std::size_t>(i)] = i;
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(43));
+  std::vector<Eigen::Triplet<double>> tr;
+  for (int i = 0; i < n; ++i)
+    for (SparseMatrix::InnerIterator it(lattice.A, i); it; ++it)
+      tr.emplace_back(perm[static_cast<std::size_t>(i)], perm[static_cast<std::size_t>(it.col())], it.value());
+  PpeSystem sys;
+  sys.A.resize(n, n);
+  sys.A.setFromTriplets(tr.begin(), tr.end());  // rows sorted by column
+  sys.b.resize(n);
+  for (int i = 0; i < n; ++i) sys.b[perm[static_cast<std::size_t>(i)]] = lattice.b[i];
+  const double tol = 1e-10;
+  auto chol = make_pressure_solver({SolverType::Cholmod, tol, 1});
+  Eigen::VectorXd x_chol = Eigen::VectorXd::Zero(n);
+  ASSERT_TRUE(chol->solve(sys.A, sys.b, x_chol).converged);
+  const ThreadedSolve ssor = solve_on_one_and_two_threads(SolverType::CgSsor, sys, tol);
+  EXPECT_LE((sys.b - sys.A * ssor.x).norm(), 1.05 * tol * sys.b.norm());
+  EXPECT_LT((ssor.x - x_chol).norm(), 1e-8 * x_chol.norm());
+  if (ssor_vector_kernels_available()) {
+    SolverParams p{SolverType::CgSsor, tol, 100000};
+    p.vector_kernels = false;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    const SolveStats st = make_pressure_solver(p)->solve(sys.A, sys.b, x);
+    EXPECT_EQ(st.iterations, ssor.stats.iterations);
+    EXPECT_EQ(0, std::memcmp(x.data(), ssor.x.data(), sizeof(double) * static_cast<std::size_t>(n)));
   }
 }
 
