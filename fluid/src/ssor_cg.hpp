@@ -11,8 +11,8 @@
 // The sweeps take the rows in the order phase 0 (its blocks side by side, one thread each),
 // then phase 1, and L~ is the strictly lower part of A in that order: a row's entries in its
 // own block left of it and in the blocks of the earlier phase. E holds the entries between
-// blocks of the same phase (none where the blocks are thicker than the reach r_e, as on the
-// dam break; Jacobi between those rows otherwise), D the diagonal, W = D / omega and
+// blocks of the same phase (none where the blocks are thicker than the reach r_e, as on most
+// dam-break steps; Jacobi between those rows otherwise), D the diagonal, W = D / omega and
 // L1 = W + L~. Then A = L1 + L1^T + K + E with K = D - 2W, and the preconditioner is
 // M = L1 W^-1 L1^T: SSOR of the reordered matrix where E is empty (symmetric positive
 // definite for 0 < omega < 2). Two blocks side by side with Jacobi between them, as before
