@@ -3,6 +3,10 @@
 #include "cg_common.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <thread>
+
+#include <omp.h>
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #include <immintrin.h>
@@ -53,6 +57,18 @@ bool cpu_has_avx2_fma() {
 
 bool ssor_vector_kernels_available() { return cpu_has_avx2_fma(); }
 
+namespace {
+// Spins until flag reaches seq (acquire: the rows written before its release are seen).
+void wait_for(const std::atomic<long>& flag, long seq) {
+  for (unsigned spins = 0; flag.load(std::memory_order_acquire) < seq; ++spins) {
+#if defined(__x86_64__) && defined(__GNUC__)
+    __builtin_ia32_pause();
+#endif
+    if ((spins & 1023) == 1023) std::this_thread::yield();
+  }
+}
+}  // namespace
+
 SsorCg::SsorCg(const SolverParams& p) : tol_(p.tolerance), max_it_(p.max_iterations) {
 #ifdef SCOUR_SSOR_HAVE_AVX2
   if (p.vector_kernels && cpu_has_avx2_fma()) {
@@ -90,6 +106,9 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
   for (auto* v : {&part_a_, &part_b_, &part_c_}) v->resize(static_cast<std::size_t>(nb));
   ok_.resize(static_cast<std::size_t>(nb));
   e_.resize(static_cast<std::size_t>(nb));
+  touch_lo_.resize(static_cast<std::size_t>(nb));
+  touch_hi_.resize(static_cast<std::size_t>(nb));
+  for (auto& d : done_) d.store(0, std::memory_order_relaxed);
   // Block k's packed entries start at outer[lo] + 9 lo: a row keeps at most its off-diagonal
   // entries and pads each of its three segments by at most three.
   const std::size_t cap = static_cast<std::size_t>(A.nonZeros()) + 9 * un;
@@ -142,6 +161,8 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
         part_c_[static_cast<std::size_t>(blk)] = sums.c;
         ok_[static_cast<std::size_t>(blk)] = sums.ok;
         e_[static_cast<std::size_t>(blk)] = sums.e;
+        touch_lo_[static_cast<std::size_t>(blk)] = sums.touch_lo;
+        touch_hi_[static_cast<std::size_t>(blk)] = sums.touch_hi;
       }  // implicit barrier
     }
     bool my_ok = true, any_e = false;
@@ -154,7 +175,60 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
     double my_rr = total(part_b_), my_rho = total(part_c_), beta = 0;
     double ratio = my_rho > 0 ? my_rr / my_rho : 0.0;  // |r|^2 / (r^ . z^) when |r| was last summed
     int my_it = 0;
-    if (my_ok && my_bb != 0 && my_rr > my_tol2) {
+    // Two threads on four blocks without entries inside a phase: thread j sweeps blocks 2j
+    // (phase 0) and 2j + 1 (phase 1), and where a row reads the other thread's block of the
+    // other phase it waits for that block's flag instead of a barrier. The rows that read it
+    // are at the block's edge next to it, which the sweep reaches last: the threads seldom wait.
+    // Each row reads what it reads in the phase loops below: the same bits.
+    const bool pipelined = nb == ssor_kernels::kMaxBlocks && omp_get_num_threads() == 2 && !any_e;
+    if (my_ok && my_bb != 0 && my_rr > my_tol2 && pipelined) {
+      const int j = omp_get_thread_num();
+      const int b0 = 2 * j, b1 = 2 * j + 1;  // this thread's phase-0 and phase-1 blocks
+      const auto ub0 = static_cast<std::size_t>(b0), ub1 = static_cast<std::size_t>(b1);
+      // Backward: block b0 reads block 3 - b0 from its row touch_hi_[b0] down; forward: block
+      // b1 reads block 3 - b1 from its row touch_lo_[b1] up.
+      const int wait_b = std::clamp(touch_hi_[ub0] + 1, starts[b0], starts[b0 + 1]);
+      const int wait_f = std::clamp(touch_lo_[ub1], starts[b1], starts[b1 + 1]);
+      for (;;) {
+        const long seq_b = 2L * my_it + 1, seq_f = seq_b + 1;
+        backward_(pk, vec, starts[b1], starts[b1 + 1], my_it == 0, beta);
+        done_[ub1].store(seq_b, std::memory_order_release);
+        backward_(pk, vec, wait_b, starts[b0 + 1], my_it == 0, beta);
+        wait_for(done_[static_cast<std::size_t>(3 - b0)], seq_b);
+        backward_(pk, vec, starts[b0], wait_b, my_it == 0, beta);
+        const bool check = ratio * my_rho <= kCheckMargin * my_tol2;
+        const ssor_kernels::Sums s0 = forward_(pk, vec, starts[b0], starts[b0 + 1], check, ssor_kernels::Sums{});
+        done_[ub0].store(seq_f, std::memory_order_release);
+        ssor_kernels::Sums s1 = forward_(pk, vec, starts[b1], wait_f, check, ssor_kernels::Sums{});
+        wait_for(done_[static_cast<std::size_t>(3 - b1)], seq_f);
+        s1 = forward_(pk, vec, wait_f, starts[b1 + 1], check, s1);
+        part_a_[ub0] = s0.a;
+        part_b_[ub0] = s0.b;
+        part_a_[ub1] = s1.a;
+        part_b_[ub1] = s1.b;
+#pragma omp barrier
+        if (check) {
+          my_rr = total(part_b_);
+          ratio = my_rho > 0 ? my_rr / my_rho : 0.0;
+          if (!(my_rr > my_tol2)) break;
+        }
+        if (my_it >= max_it_) {
+          if (!check) my_rr = ratio * my_rho;
+          break;
+        }
+        const double alpha = my_rho / total(part_a_);
+        // The update of this thread's two blocks (the loop below would give it the same two).
+        part_c_[ub0] = ssor_kernels::update(pk, vec, starts[b0], starts[b0 + 1], alpha);
+        part_c_[ub1] = ssor_kernels::update(pk, vec, starts[b1], starts[b1 + 1], alpha);
+#pragma omp barrier
+        const double rho_new = total(part_c_);
+        beta = rho_new / my_rho;
+        my_rho = rho_new;
+        ++my_it;
+        // (No barrier here: part_c_ is next written after the next sweeps' barrier, and every
+        // row the next backward sweep reads from the other thread waits for its flag.)
+      }
+    } else if (my_ok && my_bb != 0 && my_rr > my_tol2) {
       for (;;) {
         // Backward sweep, t = L1^-T p^, the last phase first, with the direction update
         // p^ = z^ + beta p^ on the way (each row reads only its own p^).
@@ -180,7 +254,7 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
 #pragma omp for schedule(static)
           for (int j = 0; j < per_phase; ++j) {
             const int blk = block_of(phase, j);
-            const ssor_kernels::Sums sums = forward_(pk, vec, starts[blk], starts[blk + 1], check);
+            const ssor_kernels::Sums sums = forward_(pk, vec, starts[blk], starts[blk + 1], check, ssor_kernels::Sums{});
             part_a_[static_cast<std::size_t>(blk)] = sums.a;
             part_b_[static_cast<std::size_t>(blk)] = sums.b;
           }  // implicit barrier: the next phase reads this one's u

@@ -34,6 +34,8 @@
 
 #include "ssor_kernels.hpp"
 
+#include <array>
+#include <atomic>
 #include <memory>
 #include <vector>
 
@@ -62,6 +64,8 @@ class SsorCg final : public PressureSolver {
   std::vector<double> part_a_, part_b_, part_c_;  // per-block partial sums
   std::vector<unsigned char> ok_;                 // per block: rows sorted, diagonal > 0
   std::vector<unsigned char> e_;                  // per block: entries in another block of its phase
+  std::vector<int> touch_lo_, touch_hi_;          // per block: its rows at the edge (ssor_kernels::Sums)
+  std::array<std::atomic<long>, ssor_kernels::kMaxBlocks> done_{};  // per block: the last sweep done
   std::vector<int> block_start_;                  // first row of each block, and n
   // For a matrix whose rows are not sorted or lack a positive diagonal (never one assembled
   // by assemble_ppe): CG-Jacobi, made on first need.

@@ -44,6 +44,9 @@ struct Sums {
   double a = 0, b = 0, c = 0;
   bool ok = true;
   bool e = false;  // set-up: some row has entries in another block of its phase
+  // Set-up of four blocks: the lowest and the highest row of block blk with entries in block
+  // 3 - blk (the block of the other phase that the other of two threads sweeps); hi < lo if none.
+  int touch_lo = 1 << 30, touch_hi = -1;
 };
 
 // Row blocks: block q is rows [start[q], start[q + 1]), count of them. With more than one,
@@ -62,9 +65,9 @@ using SetupFn = Sums (*)(const Matrix& m, const Packed& p, const Vectors& v, con
                          double omega);
 // t = L1^-T p^ on rows [lo, hi), p^ = z^ (first) or z^ + beta p^ updated on the way.
 using BackwardFn = void (*)(const Packed& p, const Vectors& v, int lo, int hi, bool first, double beta);
-// u = L1^-1 (p^ + K t + E t) on rows [lo, hi). Sums: a = p^ . (t + u); with `check`, b = |r|^2
-// of the true residual r = L1 r^.
-using ForwardFn = Sums (*)(const Packed& p, const Vectors& v, int lo, int hi, bool check);
+// u = L1^-1 (p^ + K t + E t) on rows [lo, hi). Sums, added on to `from` row by row: a = p^ . (t + u);
+// with `check`, b = |r|^2 of the true residual r = L1 r^.
+using ForwardFn = Sums (*)(const Packed& p, const Vectors& v, int lo, int hi, bool check, Sums from);
 
 // x += alpha t, r^ -= alpha (t + u), z^ = W r^ on rows [lo, hi); returns their r^ . z^.
 inline double update(const Packed& p, const Vectors& v, int lo, int hi, double alpha) {

@@ -134,6 +134,12 @@ inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_
       if (q != blk && phase(q, nb) == my_phase) pos = put(m, p, at[q], at[q + 1], pos);
     pos = pad(p, seg[2], pos, n);
     s.e = s.e || pos > seg[2];
+    if (nb == ssor_kernels::kMaxBlocks) {
+      const int q = nb - 1 - blk;
+      const bool touches = at[q + 1] > at[q];
+      s.touch_lo = touches && i < s.touch_lo ? i : s.touch_lo;
+      s.touch_hi = touches ? i : s.touch_hi;
+    }
     seg[3] = pos;
     // r = b - Ax of the warm start on the packed row (x is n + 1 long here, [n] = 0), and
     // r^ = L1^-1 r by forward substitution.
@@ -163,8 +169,7 @@ inline void backward_block(const ssor_kernels::Packed& p, const ssor_kernels::Ve
 }
 
 inline ssor_kernels::Sums forward_block(const ssor_kernels::Packed& p, const ssor_kernels::Vectors& v, int lo, int hi,
-                                        bool check) {
-  ssor_kernels::Sums s;
+                                        bool check, ssor_kernels::Sums s) {
   for (int i = lo; i < hi; ++i) {
     const int* seg = p.seg + 4 * i;
     const double et = seg[3] > seg[2] ? lanes(p.col, p.val, seg[2], seg[3], v.t) : 0.0;
