@@ -26,7 +26,9 @@
 // the other solvers.
 //
 // The blocks do not depend on the thread count, and their partial sums are added in block
-// order: the same bits on one thread as on many. The sweeps read rows packed at set-up
+// order: the same bits on one thread as on many. On two threads with no entry inside a phase,
+// the phases are not separated by barriers: the rows that read the other thread's block wait
+// for its flag (SsorCg::solve), and read the same values. The sweeps read rows packed at set-up
 // (ssor_kernels.hpp) and sum each in four lanes of fused multiply-adds; where the CPU has
 // AVX2 and FMA the lanes are gathered four entries at a time, with the same bits as the
 // baseline build of the same kernels. All buffers only grow.
