@@ -1,0 +1,103 @@
+#!/usr/bin/python3
+"""Do two scour builds give the same results, bit for bit? Runs eight short cases with each
+and compares their final checkpoints.
+
+    /usr/bin/python3 bench/same_bits.py OLD_EXE NEW_EXE [--out DIR] [--jobs 2]
+
+The cases (docs/performance.md, "Same bits"): the backfill (dem) to 0.3 s, the seawall in
+pickup and in dem mode to 0.2 s, the erodible dam break to 0.3 s, the dam break to 0.15 s
+with `accurate`, with `hl` + `hs-ecs` + gradient correction and with the `mixed` source, and
+the settling grain to 0.2 s, each on the executable's default threads. Every dataset of
+checkpoint.h5 is compared byte for byte except the timing ones (wall seconds, phase seconds,
+the thread count). Prints one line per case (SAME, or DIFF and the first differing datasets)
+and exits 1 if any case differs or fails to run, 0 if all are the same. Run directories go to
+DIR/old_CASE and DIR/new_CASE (default out/same_bits; replaced on each run).
+"""
+import argparse
+import pathlib
+import shutil
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
+import h5py
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+CASES = [
+    ("backfill", "backfill.toml", ["time.end=0.3"]),
+    ("seawall_pickup", "seawall_backwash.toml", ["time.end=0.2", "sediment.mode=pickup"]),
+    ("seawall_dem", "seawall_backwash.toml", ["time.end=0.2", "sediment.mode=dem"]),
+    ("erodible", "dam_break_erodible.toml", ["time.end=0.3"]),
+    ("dam_break_accurate", "dam_break.toml", ["time.end=0.15", "fluid.scheme=accurate"]),
+    ("dam_break_hl_hsecs_gc", "dam_break.toml",
+     ["time.end=0.15", "fluid.laplacian=hl", "fluid.source=hs-ecs", "fluid.gradient_correction=true"]),
+    ("dam_break_mixed", "dam_break.toml", ["time.end=0.15", "fluid.source=mixed"]),
+    ("settling", "settling_grain.toml", ["time.end=0.2"]),
+]
+# Datasets that hold timings or the machine's thread count, not results.
+SKIP = ("seconds", "wall", "timing", "out.threads")
+
+
+def run(exe, case, sets, out):
+    if out.exists():
+        shutil.rmtree(out)
+    cmd = [exe, "run", str(ROOT / "cases" / case), "--quiet", "--out", str(out)]
+    for s in sets:
+        cmd += ["--set", s]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    return r.returncode, (r.stderr.strip().splitlines() or [""])[-1]
+
+
+def differing(a_path, b_path):
+    """Names of the datasets that differ (or exist in one file only), and how many were compared."""
+    bad, count = [], 0
+    with h5py.File(a_path, "r") as a, h5py.File(b_path, "r") as b:
+        def walk(ga, gb, prefix):
+            nonlocal count
+            for k in sorted(set(ga.keys()) | set(gb.keys())):
+                name = prefix + k
+                if any(s in k for s in SKIP):
+                    continue
+                if k not in ga or k not in gb:
+                    bad.append(name + " (in one file only)")
+                elif isinstance(ga[k], h5py.Group):
+                    walk(ga[k], gb[k], name + "/")
+                else:
+                    count += 1
+                    x, y = np.asarray(ga[k][()]), np.asarray(gb[k][()])
+                    if x.shape != y.shape or x.dtype != y.dtype or x.tobytes() != y.tobytes():
+                        bad.append(name)
+        walk(a, b, "")
+    return bad, count
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("old")
+    ap.add_argument("new")
+    ap.add_argument("--out", default=str(ROOT / "out" / "same_bits"))
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    out = pathlib.Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = [(tag, exe, name, case, sets) for name, case, sets in CASES for tag, exe in (("old", a.old), ("new", a.new))]
+    with ThreadPoolExecutor(max_workers=max(1, a.jobs)) as pool:
+        results = list(pool.map(lambda j: run(j[1], j[3], j[4], out / f"{j[0]}_{j[2]}"), jobs))
+    status = {(j[0], j[2]): r for j, r in zip(jobs, results)}
+    all_same = True
+    for name, _, _ in CASES:
+        failed = [f"{tag} exit {status[(tag, name)][0]}: {status[(tag, name)][1]}" for tag in ("old", "new")
+                  if status[(tag, name)][0] != 0]
+        if failed:
+            all_same = False
+            print(f"{name}: RUN FAILED ({'; '.join(failed)})")
+            continue
+        bad, count = differing(out / f"old_{name}" / "checkpoint.h5", out / f"new_{name}" / "checkpoint.h5")
+        all_same = all_same and not bad
+        print(f"{name}: " + ("SAME" if not bad else "DIFF " + ", ".join(bad[:6])) + f" ({count} datasets)")
+    return 0 if all_same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
