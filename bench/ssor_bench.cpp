@@ -6,21 +6,17 @@
 // the two kernel builds must print the same one.
 //
 //   build/bench/ssor_bench [side=60] [repeats=300]
-#include "scour/fluid/kernel.hpp"
-#include "scour/fluid/neighbour_grid.hpp"
-#include "scour/fluid/ppe.hpp"
 #include "scour/fluid/pressure_solver.hpp"
 
 #include "ppe_block.hpp"
 
 #include <omp.h>
 
-#include <chrono>
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <random>
 
 using namespace scour::fluid;
 using scour::bench::make_system;

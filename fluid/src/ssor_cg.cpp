@@ -179,85 +179,63 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
     // (phase 0) and 2j + 1 (phase 1), and where a row reads the other thread's block of the
     // other phase it waits for that block's flag instead of a barrier. The rows that read it
     // are at the block's edge next to it, which the sweep reaches last: the threads seldom wait.
-    // Each row reads what it reads in the phase loops below: the same bits.
+    // Each row reads what it reads in the phase loops: the same bits.
     const bool pipelined = nb == ssor_kernels::kMaxBlocks && omp_get_num_threads() == 2 && !any_e;
-    if (my_ok && my_bb != 0 && my_rr > my_tol2 && pipelined) {
-      const int j = omp_get_thread_num();
-      const int b0 = 2 * j, b1 = 2 * j + 1;  // this thread's phase-0 and phase-1 blocks
-      const auto ub0 = static_cast<std::size_t>(b0), ub1 = static_cast<std::size_t>(b1);
-      // Backward: block b0 reads block 3 - b0 from its row touch_hi_[b0] down; forward: block
-      // b1 reads block 3 - b1 from its row touch_lo_[b1] up.
-      const int wait_b = std::clamp(touch_hi_[ub0] + 1, starts[b0], starts[b0 + 1]);
-      const int wait_f = std::clamp(touch_lo_[ub1], starts[b1], starts[b1 + 1]);
-      for (;;) {
-        const long seq_b = 2L * my_it + 1, seq_f = seq_b + 1;
-        backward_(pk, vec, starts[b1], starts[b1 + 1], my_it == 0, beta);
-        done_[ub1].store(seq_b, std::memory_order_release);
-        backward_(pk, vec, wait_b, starts[b0 + 1], my_it == 0, beta);
-        wait_for(done_[static_cast<std::size_t>(3 - b0)], seq_b);
-        backward_(pk, vec, starts[b0], wait_b, my_it == 0, beta);
-        const bool check = ratio * my_rho <= kCheckMargin * my_tol2;
-        const ssor_kernels::Sums s0 = forward_(pk, vec, starts[b0], starts[b0 + 1], check, ssor_kernels::Sums{});
-        done_[ub0].store(seq_f, std::memory_order_release);
-        ssor_kernels::Sums s1 = forward_(pk, vec, starts[b1], wait_f, check, ssor_kernels::Sums{});
-        wait_for(done_[static_cast<std::size_t>(3 - b1)], seq_f);
-        s1 = forward_(pk, vec, wait_f, starts[b1 + 1], check, s1);
-        part_a_[ub0] = s0.a;
-        part_b_[ub0] = s0.b;
-        part_a_[ub1] = s1.a;
-        part_b_[ub1] = s1.b;
-#pragma omp barrier
-        if (check) {
-          my_rr = total(part_b_);
-          ratio = my_rho > 0 ? my_rr / my_rho : 0.0;
-          if (!(my_rr > my_tol2)) break;
-        }
-        if (my_it >= max_it_) {
-          if (!check) my_rr = ratio * my_rho;
-          break;
-        }
-        const double alpha = my_rho / total(part_a_);
-        // The update of this thread's two blocks (the loop below would give it the same two).
-        part_c_[ub0] = ssor_kernels::update(pk, vec, starts[b0], starts[b0 + 1], alpha);
-        part_c_[ub1] = ssor_kernels::update(pk, vec, starts[b1], starts[b1 + 1], alpha);
-#pragma omp barrier
-        const double rho_new = total(part_c_);
-        beta = rho_new / my_rho;
-        my_rho = rho_new;
-        ++my_it;
-        // (No barrier here: part_c_ is next written after the next sweeps' barrier, and every
-        // row the next backward sweep reads from the other thread waits for its flag.)
-      }
-    } else if (my_ok && my_bb != 0 && my_rr > my_tol2) {
+    const int j_me = pipelined ? omp_get_thread_num() : 0;
+    const int b0 = 2 * j_me, b1 = b0 + 1;  // (pipelined) this thread's phase-0 and phase-1 blocks
+    // Backward: block b0 reads block 3 - b0 from its row touch_hi_[b0] down; forward: block b1
+    // reads block 3 - b1 from its row touch_lo_[b1] up.
+    const int wait_b = pipelined ? std::clamp(touch_hi_[static_cast<std::size_t>(b0)] + 1, starts[b0], starts[b0 + 1]) : 0;
+    const int wait_f = pipelined ? std::clamp(touch_lo_[static_cast<std::size_t>(b1)], starts[b1], starts[b1 + 1]) : 0;
+    if (my_ok && my_bb != 0 && my_rr > my_tol2) {
       for (;;) {
         // Backward sweep, t = L1^-T p^, the last phase first, with the direction update
-        // p^ = z^ + beta p^ on the way (each row reads only its own p^).
-        for (int phase = phases - 1; phase > 0; --phase) {
-#pragma omp for schedule(static)
-          for (int j = 0; j < per_phase; ++j) {
-            const int blk = block_of(phase, j);
-            backward_(pk, vec, starts[blk], starts[blk + 1], my_it == 0, beta);
-          }  // implicit barrier: the next phase reads this one's t
-        }
-        // Phase 0 last. Without entries between blocks of one phase, the forward sweep of a
-        // phase-0 block reads only its own rows' t: no barrier (the same thread has the block).
-#pragma omp for schedule(static) nowait
-        for (int j = 0; j < per_phase; ++j) backward_(pk, vec, starts[block_of(0, j)], starts[block_of(0, j) + 1], my_it == 0, beta);
-        if (any_e) {
-#pragma omp barrier
-        }
-        // Forward sweep, u = L1^-1 (p^ + K t + E t), phase 0 first, so that A^ p^ = t + u; and,
-        // once the residual is predicted within kCheckMargin of the tolerance, on the same
-        // lower entries the true residual r = L1 r^ of the current iterate.
+        // p^ = z^ + beta p^ on the way (each row reads only its own p^). Forward sweep,
+        // u = L1^-1 (p^ + K t + E t), phase 0 first, so that A^ p^ = t + u; and, once the
+        // residual is predicted within kCheckMargin of the tolerance, on the same lower
+        // entries the true residual r = L1 r^ of the current iterate.
         const bool check = ratio * my_rho <= kCheckMargin * my_tol2;
-        for (int phase = 0; phase < phases; ++phase) {
+        if (pipelined) {
+          const long seq_b = 2L * my_it + 1, seq_f = seq_b + 1;
+          backward_(pk, vec, starts[b1], starts[b1 + 1], my_it == 0, beta);
+          done_[static_cast<std::size_t>(b1)].store(seq_b, std::memory_order_release);
+          backward_(pk, vec, wait_b, starts[b0 + 1], my_it == 0, beta);
+          wait_for(done_[static_cast<std::size_t>(3 - b0)], seq_b);
+          backward_(pk, vec, starts[b0], wait_b, my_it == 0, beta);
+          const ssor_kernels::Sums s0 = forward_(pk, vec, starts[b0], starts[b0 + 1], check, ssor_kernels::Sums{});
+          done_[static_cast<std::size_t>(b0)].store(seq_f, std::memory_order_release);
+          ssor_kernels::Sums s1 = forward_(pk, vec, starts[b1], wait_f, check, ssor_kernels::Sums{});
+          wait_for(done_[static_cast<std::size_t>(3 - b1)], seq_f);
+          s1 = forward_(pk, vec, wait_f, starts[b1 + 1], check, s1);
+          part_a_[static_cast<std::size_t>(b0)] = s0.a;
+          part_b_[static_cast<std::size_t>(b0)] = s0.b;
+          part_a_[static_cast<std::size_t>(b1)] = s1.a;
+          part_b_[static_cast<std::size_t>(b1)] = s1.b;
+#pragma omp barrier
+        } else {
+          for (int phase = phases - 1; phase > 0; --phase) {
 #pragma omp for schedule(static)
-          for (int j = 0; j < per_phase; ++j) {
-            const int blk = block_of(phase, j);
-            const ssor_kernels::Sums sums = forward_(pk, vec, starts[blk], starts[blk + 1], check, ssor_kernels::Sums{});
-            part_a_[static_cast<std::size_t>(blk)] = sums.a;
-            part_b_[static_cast<std::size_t>(blk)] = sums.b;
-          }  // implicit barrier: the next phase reads this one's u
+            for (int j = 0; j < per_phase; ++j) {
+              const int blk = block_of(phase, j);
+              backward_(pk, vec, starts[blk], starts[blk + 1], my_it == 0, beta);
+            }  // implicit barrier: the next phase reads this one's t
+          }
+          // Phase 0 last. Without entries between blocks of one phase, the forward sweep of a
+          // phase-0 block reads only its own rows' t: no barrier (the same thread has the block).
+#pragma omp for schedule(static) nowait
+          for (int j = 0; j < per_phase; ++j) backward_(pk, vec, starts[block_of(0, j)], starts[block_of(0, j) + 1], my_it == 0, beta);
+          if (any_e) {
+#pragma omp barrier
+          }
+          for (int phase = 0; phase < phases; ++phase) {
+#pragma omp for schedule(static)
+            for (int j = 0; j < per_phase; ++j) {
+              const int blk = block_of(phase, j);
+              const ssor_kernels::Sums sums = forward_(pk, vec, starts[blk], starts[blk + 1], check, ssor_kernels::Sums{});
+              part_a_[static_cast<std::size_t>(blk)] = sums.a;
+              part_b_[static_cast<std::size_t>(blk)] = sums.b;
+            }  // implicit barrier: the next phase reads this one's u
+          }
         }
         if (check) {
           my_rr = total(part_b_);
@@ -269,11 +247,12 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
           break;
         }
         const double alpha = my_rho / total(part_a_);
-        // x = L1^-T x^ moves by alpha t; r^ by alpha A^ p^ = alpha (t + u).
+        // x = L1^-T x^ moves by alpha t; r^ by alpha A^ p^ = alpha (t + u). (Pipelined, the
+        // static schedule gives each thread its own two blocks, 2j and 2j + 1.)
 #pragma omp for schedule(static)
         for (int blk = 0; blk < nb; ++blk) {
           part_c_[static_cast<std::size_t>(blk)] = ssor_kernels::update(pk, vec, starts[blk], starts[blk + 1], alpha);
-        }  // implicit barrier
+        }  // implicit barrier; the next sweeps read the other thread's rows only behind a flag
         const double rho_new = total(part_c_);
         beta = rho_new / my_rho;
         my_rho = rho_new;
