@@ -107,20 +107,48 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
   }
 
   // Connected components of the unknowns; a component with no Dirichlet neighbour is singular
-  // and gets its lowest unknown pinned to p = 0. One breadth-first pass from every anchored
-  // row marks what the Dirichlet values reach; each component left over is walked once more
-  // from its lowest row. (A union-find over every entry, two root searches per entry, was
-  // most of the assembly: 15 000 unknowns and 29 entries a row in the seawall case.)
-  // anchored_ serves as the mark: 1 anchored, 2 reached, 0 not yet.
+  // and gets its lowest unknown pinned to p = 0. anchored_ serves as the mark: 1 anchored
+  // (touches a Dirichlet particle), 2 reached, 0 not yet. (A union-find over every entry,
+  // two root searches per entry, was most of the assembly: 15 000 unknowns and 29 entries a
+  // row in the seawall case. Then one serial breadth-first pass from every anchored row:
+  // 26 % of the 5 mm dam break's assembly on two threads, the other thread idle.)
+  //  1. Each thread spreads the marks breadth-first through its own contiguous range of rows,
+  //     along entries inside the range only (each row is queued once, in the range's part of
+  //     the queue; a thread reads and writes the marks of its range only).
+  //  2. Serially, every row left unmarked that has a marked neighbour is marked and spread
+  //     from, now across ranges. This marks every row of every anchored component: such a
+  //     component holds a marked row, and on any of its paths from a marked row, the first
+  //     unmarked row is found by the scan or reached by a spread.
+  //  3. The rows still unmarked are the components with no anchor; each is walked from its
+  //     lowest row, which is pinned, as the single serial pass did (the same rows: the same
+  //     system, bit for bit, on any number of threads).
   auto& queue = sys.queue_;
   auto& mark = sys.anchored_;
   queue.resize(static_cast<std::size_t>(n));
+  const int teams = n >= kParallelComponentRows ? omp_get_max_threads() : 1;
+#pragma omp parallel num_threads(teams) if (teams > 1)
+  {
+    const long t = omp_get_thread_num(), count = omp_get_num_threads();
+    const int lo = static_cast<int>(n * t / count), hi = static_cast<int>(n * (t + 1) / count);
+    std::size_t head = static_cast<std::size_t>(lo), tail = head;
+    for (int k = lo; k < hi; ++k)
+      if (mark[static_cast<std::size_t>(k)]) queue[tail++] = k;
+    // Once every row of the range is marked (tail == hi) nothing more can be: stop.
+    while (head < tail && tail < static_cast<std::size_t>(hi)) {
+      const int k = queue[head++];
+      for (int s = outer[k]; s < outer[k + 1]; ++s) {
+        const int j = inner[s];
+        if (j >= lo && j < hi && !mark[static_cast<std::size_t>(j)] && val[s] != 0.0) {
+          mark[static_cast<std::size_t>(j)] = 2;
+          queue[tail++] = j;
+        }
+      }
+    }
+  }
+  // Steps 2 and 3 queue only rows unmarked after step 1, each once: the queue holds them.
   std::size_t head = 0, tail = 0;
-  for (int k = 0; k < n; ++k)
-    if (mark[static_cast<std::size_t>(k)]) queue[tail++] = k;
-  // Once every row is marked (tail == n) the rest of the queue cannot mark anything: stop.
   auto spread = [&]() {
-    while (head < tail && tail < static_cast<std::size_t>(n)) {
+    while (head < tail) {
       const int k = queue[head++];
       for (int s = outer[k]; s < outer[k + 1]; ++s) {
         const int j = inner[s];
@@ -131,7 +159,17 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
       }
     }
   };
-  spread();
+  if (teams > 1)
+    for (int k = 0; k < n; ++k) {
+      if (mark[static_cast<std::size_t>(k)]) continue;
+      for (int s = outer[k]; s < outer[k + 1]; ++s)
+        if (mark[static_cast<std::size_t>(inner[s])] && val[s] != 0.0) {
+          mark[static_cast<std::size_t>(k)] = 2;
+          queue[tail++] = k;
+          spread();
+          break;
+        }
+    }
   sys.pinned_clusters = 0;
   for (int k = 0; k < n; ++k) {
     if (mark[static_cast<std::size_t>(k)]) continue;

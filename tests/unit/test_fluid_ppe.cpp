@@ -61,6 +61,41 @@ PpeSystem assemble(Scene& s, double l0) {
   return sys;
 }
 
+// Three blocks side by side, in index order: a's (no free surface), b's (its top row free
+// surface) shifted right by b_shift, c's (none) by c_shift. first_b, first_c: their first
+// particles.
+struct ThreeBlocks {
+  Scene s;
+  std::size_t first_b = 0, first_c = 0;
+};
+ThreeBlocks three_blocks(Scene a, const Scene& b, double b_shift, const Scene& c, double c_shift) {
+  ThreeBlocks t{std::move(a)};
+  t.first_b = t.s.x.size();
+  t.first_c = t.first_b + b.x.size();
+  for (const Scene* part : {&b, &c})
+    for (std::size_t i = 0; i < part->x.size(); ++i) {
+      t.s.x.push_back(part->x[i] + Vec<2>(part == &b ? b_shift : c_shift, 0.0));
+      t.s.unknown.push_back(part->unknown[i]);
+      t.s.dirichlet.push_back(part->dirichlet[i]);
+      t.s.density.push_back(part->density[i]);
+    }
+  return t;
+}
+
+// The particles whose rows are pinned: the identity row with a zero source.
+std::vector<std::size_t> pinned_particles(const PpeSystem& sys, std::size_t particles) {
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < particles; ++i) {
+    const int k = sys.unknown_of[i];
+    if (k < 0 || sys.b[k] != 0.0) continue;
+    bool identity = true;
+    for (SparseMatrix::InnerIterator it(sys.A, k); it; ++it)
+      if (it.col() != k && it.value() != 0.0) identity = false;
+    if (identity) rows.push_back(i);
+  }
+  return rows;
+}
+
 
 // Solves sys with a solver of the given type on one and on two OpenMP threads: converged both
 // times, the same iterations and the same bits. Returns the one-thread result.
@@ -119,37 +154,57 @@ TEST(fluid_ppe, isolated_cluster_is_pinned_and_system_stays_definite) {
 // unknown, and the anchored block keeps every row.
 TEST(fluid_ppe, only_clusters_without_dirichlet_are_pinned) {
   const double l0 = 0.01;
-  Scene s = block(6, 6, l0, 2, /*with_surface=*/false);
-  const std::size_t first_b = s.x.size();
-  Scene anchored = block(6, 6, l0, 3, /*with_surface=*/true);
-  const std::size_t first_c = first_b + anchored.x.size();
-  Scene c = block(5, 5, l0, 4, /*with_surface=*/false);
-  for (const Scene* part : {&anchored, &c})
-    for (std::size_t i = 0; i < part->x.size(); ++i) {
-      const double shift = part == &anchored ? 0.2 : 0.4;  // 20 and 40 spacings to the right
-      s.x.push_back(part->x[i] + Vec<2>(shift, 0.0));
-      s.unknown.push_back(part->unknown[i]);
-      s.dirichlet.push_back(part->dirichlet[i]);
-      s.density.push_back(part->density[i]);
-    }
-  PpeSystem sys = assemble(s, l0);
+  // 20 and 40 spacings to the right.
+  ThreeBlocks t = three_blocks(block(6, 6, l0, 2, /*with_surface=*/false), block(6, 6, l0, 3, /*with_surface=*/true),
+                               0.2, block(5, 5, l0, 4, /*with_surface=*/false), 0.4);
+  PpeSystem sys = assemble(t.s, l0);
   EXPECT_EQ(sys.pinned_clusters, 2);
-  // A pinned row is the identity row with a zero source; any other unknown has neighbours.
-  auto pinned = [&](std::size_t particle) {
-    const int k = sys.unknown_of[particle];
-    if (k < 0) return false;
-    for (SparseMatrix::InnerIterator it(sys.A, k); it; ++it)
-      if (it.col() != k && it.value() != 0.0) return false;
-    return sys.b[k] == 0.0;
-  };
-  std::vector<std::size_t> rows;
-  for (std::size_t i = 0; i < s.x.size(); ++i)
-    if (pinned(i)) rows.push_back(i);
+  // Any unknown other than the pinned ones has neighbours.
+  const std::vector<std::size_t> rows = pinned_particles(sys, t.s.x.size());
   ASSERT_EQ(rows.size(), 2u);
-  EXPECT_EQ(rows[0], 0u);        // the lowest unknown of the first block
-  EXPECT_EQ(rows[1], first_c);   // and of the third; none of the anchored block
+  EXPECT_EQ(rows[0], 0u);         // the lowest unknown of the first block
+  EXPECT_EQ(rows[1], t.first_c);  // and of the third; none of the anchored block
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig{Eigen::MatrixXd(sys.A)};
   EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+}
+
+// The component pass of a system of kParallelComponentRows unknowns or more starts with one
+// breadth-first pass per thread over its own range of rows. Here the rows split between the
+// threads' ranges inside the middle block, whose only free surface is its top row (the last
+// rows): its rows in the first range are reached only across the range boundary. The pass must
+// still pin exactly the blocks with no free surface, at their lowest rows, and give the same
+// system, bit for bit, on one, two and three threads.
+TEST(fluid_ppe, component_pass_split_between_threads_pins_what_one_pass_pins) {
+  const double l0 = 0.01;
+  // Each 6 and 5 spacings clear of the block before it.
+  ThreeBlocks t = three_blocks(block(40, 30, l0, 11, /*with_surface=*/false), block(40, 45, l0, 12, /*with_surface=*/true),
+                               0.45, block(8, 8, l0, 13, /*with_surface=*/false), 0.9);
+  const int saved = omp_get_max_threads();
+  std::vector<PpeSystem> systems;
+  for (const int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    Scene copy = t.s;
+    systems.push_back(assemble(copy, l0));
+  }
+  omp_set_num_threads(saved);
+  const PpeSystem& one = systems.front();
+  const int n = static_cast<int>(one.A.rows());
+  ASSERT_GE(n, kParallelComponentRows);
+  // The boundary of two ranges falls inside the middle block, below its surface.
+  const int b_lo = one.unknown_of[t.first_b], b_hi = one.unknown_of[t.first_c - 41];  // below its top row
+  ASSERT_LT(b_lo, n / 2);
+  ASSERT_GT(b_hi, n / 2);
+  for (const PpeSystem& sys : systems) {
+    EXPECT_EQ(sys.pinned_clusters, 2);
+    const std::vector<std::size_t> rows = pinned_particles(sys, t.s.x.size());
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_EQ(rows[0], 0u);         // the lowest unknown of the first block
+    EXPECT_EQ(rows[1], t.first_c);  // and of the last; none of the middle block
+    ASSERT_EQ(sys.A.nonZeros(), one.A.nonZeros());
+    EXPECT_EQ(0, std::memcmp(sys.A.valuePtr(), one.A.valuePtr(), sizeof(double) * static_cast<std::size_t>(one.A.nonZeros())));
+    EXPECT_EQ(0, std::memcmp(sys.A.innerIndexPtr(), one.A.innerIndexPtr(), sizeof(int) * static_cast<std::size_t>(one.A.nonZeros())));
+    EXPECT_EQ(sys.b, one.b);
+  }
 }
 
 TEST(fluid_ppe, cholmod_and_cg_agree) {
