@@ -56,7 +56,9 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(sys.particle_of[static_cast<std::size_t>(k)]);
     int m = 1;
-    for (int j : nl.of(i)) m += (unknown[j] && (x[j] - x[i]).squaredNorm() < re2) ? 1 : 0;
+    const Vec<D> xi = x[i];
+    // Without a branch (an unknown out of reach is in no pattern the predictor learns).
+    for (int j : nl.of(i)) m += (unknown[j] != 0) & ((x[j] - xi).squaredNorm() < re2);
     sys.row_nnz_[static_cast<std::size_t>(k) + 1] = m;
   }
   for (int k = 0; k < n; ++k) sys.row_nnz_[static_cast<std::size_t>(k) + 1] += sys.row_nnz_[static_cast<std::size_t>(k)];
@@ -81,22 +83,36 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
     // In batches (pair_batch.hpp): the unknown and Dirichlet neighbours inside r_e, their
     // weights, then the row in list order.
     auto keep = [&](int j) { return (unknown[j] | dirichlet[j]) != 0; };
+    // The row's running values are copied into locals for each batch: written through the
+    // captured references, the stores to inner and val (which may alias them) made the
+    // compiler reload and store them on every entry.
+    const int* const unknown_of = sys.unknown_of.data();
+    bool anchored = false;
     batch::in_reach<D>(nl.of(i), x, x[i], in.re, kMinDistanceRatio * in.l0, in.higher_order, keep,
                        [&](const int* js, const double*, const double* ws, int m) {
+                         double d = diag;
+                         int pos = w, at = diag_at;
+                         bool touches = false;
                          for (int t = 0; t < m; ++t) {
                            const int j = js[t];
                            const double a = coef * ws[t];
-                           diag += a;
-                           if (unknown[j]) {
-                             if (diag_at < 0 && j > static_cast<int>(i)) diag_at = w++;  // diagonal goes in order
-                             inner[w] = sys.unknown_of[static_cast<std::size_t>(j)];
-                             val[w] = -a;
-                             ++w;
+                           d += a;
+                           const int col = unknown_of[j];
+                           if (col >= 0) {
+                             if (at < 0 && j > static_cast<int>(i)) at = pos++;  // diagonal goes in order
+                             inner[pos] = col;
+                             val[pos] = -a;
+                             ++pos;
                            } else {
-                             sys.anchored_[static_cast<std::size_t>(k)] = 1;
+                             touches = true;
                            }
                          }
+                         diag = d;
+                         w = pos;
+                         diag_at = at;
+                         anchored = anchored || touches;
                        });
+    if (anchored) sys.anchored_[static_cast<std::size_t>(k)] = 1;
     if (diag_at < 0) diag_at = w++;
     diag += density[i] * in.compressibility / (in.dt * in.dt);
     inner[diag_at] = k;
