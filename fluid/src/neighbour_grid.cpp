@@ -5,7 +5,86 @@
 #include <omp.h>
 #include <stdexcept>
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#define SCOUR_GRID_HAVE_AVX2 1
+#endif
+
 namespace scour::fluid {
+
+namespace {
+#ifdef SCOUR_GRID_HAVE_AVX2
+// pshufb controls that move the 32-bit lanes whose bit is set in the 4-bit mask to the front,
+// in order (the rest of the register is don't-care).
+struct LeftPack {
+  alignas(16) unsigned char control[16][16];
+  constexpr LeftPack() : control{} {
+    for (int m = 0; m < 16; ++m) {
+      int out = 0;
+      for (int lane = 0; lane < 4; ++lane)
+        if (m & (1 << lane)) {
+          for (int b = 0; b < 4; ++b) control[m][4 * out + b] = static_cast<unsigned char>(4 * lane + b);
+          ++out;
+        }
+      for (; out < 4; ++out)
+        for (int b = 0; b < 4; ++b) control[m][4 * out + b] = 0x80;
+    }
+  }
+};
+constexpr LeftPack kLeftPack{};
+
+// The 2D candidate scan of one run of slots [s, hi), four candidates at a time: the squared
+// distances as the scalar loop computes them (the same subtractions and products, and
+// x^2 + y^2 added in one operation, which is exact-commutative), then each list's kept
+// indices packed to the front of four lanes and stored at once (up to three slots past the
+// row's end are written and later overwritten: the arenas hold four spare slots). Returns
+// the first slot left for the scalar loop.
+__attribute__((target("avx2,popcnt"))) int scan_run_avx2(const int* sorted, const double* sx, int s, int hi,
+                                                          const double* xi, int self, double c2, double s2,
+                                                          int* row, int& w, int* short_row, int& ws) {
+  const __m256d centre = _mm256_setr_pd(xi[0], xi[1], xi[0], xi[1]);
+  const __m256d cut = _mm256_set1_pd(c2), short_cut = _mm256_set1_pd(s2);
+  const __m128i me = _mm_set1_epi32(self);
+  int nw = w, nws = ws;
+  for (; s + 4 <= hi; s += 4) {
+    const __m256d a = _mm256_sub_pd(_mm256_loadu_pd(sx + 2 * s), centre);      // x0 y0 x1 y1
+    const __m256d b = _mm256_sub_pd(_mm256_loadu_pd(sx + 2 * s + 4), centre);  // x2 y2 x3 y3
+    const __m256d h = _mm256_hadd_pd(_mm256_mul_pd(a, a), _mm256_mul_pd(b, b));  // d0 d2 d1 d3
+    const __m256d d2 = _mm256_permute4x64_pd(h, 0xD8);                            // d0 d1 d2 d3
+    const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(sorted + s));
+    const int others = ~_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(j, me))) & 15;
+    const int in = _mm256_movemask_pd(_mm256_cmp_pd(d2, cut, _CMP_LT_OQ)) & others;
+    const int in_short = _mm256_movemask_pd(_mm256_cmp_pd(d2, short_cut, _CMP_LT_OQ)) & others;
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(row + nw),
+                     _mm_shuffle_epi8(j, _mm_load_si128(reinterpret_cast<const __m128i*>(kLeftPack.control[in]))));
+    nw += __builtin_popcount(static_cast<unsigned>(in));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(short_row + nws),
+                     _mm_shuffle_epi8(j, _mm_load_si128(reinterpret_cast<const __m128i*>(kLeftPack.control[in_short]))));
+    nws += __builtin_popcount(static_cast<unsigned>(in_short));
+  }
+  w = nw;
+  ws = nws;
+  return s;
+}
+#endif
+
+bool cpu_has_avx2() {
+#ifdef SCOUR_GRID_HAVE_AVX2
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt");
+#else
+  return false;
+#endif
+}
+}  // namespace
+
+template <int D>
+NeighbourGrid<D>::NeighbourGrid() : vector_scan_(D == 2 && cpu_has_avx2()) {}
+
+template <int D>
+void NeighbourGrid<D>::set_vector_scan(bool on) {
+  vector_scan_ = on && D == 2 && cpu_has_avx2();
+}
 
 template <int D>
 long NeighbourGrid<D>::cell_of(const Vec<D>& x) const {
@@ -101,6 +180,7 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   // for a pair: no branch on the distance (a taken/not-taken pattern that mispredicted about
   // one candidate in three). The pairs keep the scan order, so the list is the same as a
   // pair-by-pair scan's. (Before: a counting pass over every candidate, then the fill.)
+  const bool vector_scan = vector_scan_;
   const auto teams = static_cast<std::size_t>(omp_get_max_threads());
   if (arena_.size() < teams) arena_.resize(teams);
   if (short_arena_.size() < teams) short_arena_.resize(teams);
@@ -117,15 +197,21 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
       std::size_t candidates = 0;
       for_each_run(i, [&](int lo, int hi) { candidates += static_cast<std::size_t>(hi - lo); });
       // Room for every candidate (grows only while the rows do; no allocation once sized).
-      if (arena.size() < used + candidates) arena.resize(2 * (used + candidates));
-      if (short_arena.size() < short_used + candidates) short_arena.resize(2 * (short_used + candidates));
+      // (Four spare slots: the vector scan stores four lanes at a time.)
+      if (arena.size() < used + candidates + 4) arena.resize(2 * (used + candidates) + 4);
+      if (short_arena.size() < short_used + candidates + 4) short_arena.resize(2 * (short_used + candidates) + 4);
       int* row = arena.data() + used;
       int* short_row = short_arena.data() + short_used;  // written even without a short list (ws stays 0)
       const Vec<D> xi = x[i];
       const int self = static_cast<int>(i);
       int w = 0, ws = 0;
       for_each_run(i, [&](int lo, int hi) {
-        for (int s = lo; s < hi; ++s) {
+        int s = lo;
+#ifdef SCOUR_GRID_HAVE_AVX2
+        if constexpr (D == 2)
+          if (vector_scan) s = scan_run_avx2(sorted_.data(), sorted_x_.data()->data(), lo, hi, xi.data(), self, c2, s2, row, w, short_row, ws);
+#endif
+        for (; s < hi; ++s) {
           const int j = sorted_[static_cast<std::size_t>(s)];
           const double d2 = (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm();
           const int other = j != self;

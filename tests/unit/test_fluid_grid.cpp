@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 using namespace scour::fluid;
@@ -84,4 +85,43 @@ TEST(fluid_grid, rowless_particles_are_neighbours_without_a_row) {
   ASSERT_EQ(g.list().of(0).size(), 1u);
   EXPECT_EQ(g.list().of(0)[0], 1);
   EXPECT_EQ(g.list().of(1).size(), 0u);
+}
+
+// The 2D candidate scan four at a time (AVX2) and one at a time give the same lists, entry for
+// entry: also for coincident particles (distance 0, not self) and pairs exactly at either cutoff
+// (out, as `<` wants). Without AVX2 both builds take the scalar scan and the test still holds.
+TEST(fluid_grid, vector_and_scalar_scans_give_the_same_lists) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double cutoff = 0.0625, short_cutoff = 0.03125;  // powers of two: exact distances below
+  // On a grid of 2^-12 m (inside the box), so that the shifts below and the distances are exact.
+  auto q = [&]() { return std::floor(u(rng) * 3800.0) / 4096.0; };
+  std::vector<Vec<2>> x(3000);
+  for (auto& p : x) p = Vec<2>(q(), q());
+  for (std::size_t i = 0; i < 200; ++i) x[i + 200] = x[i];                                   // coincident
+  for (std::size_t i = 0; i < 100; ++i) x[i + 400] = x[i + 500] + Vec<2>(cutoff, 0.0);        // at the cutoff
+  for (std::size_t i = 0; i < 100; ++i) x[i + 600] = x[i + 700] + Vec<2>(0.0, short_cutoff);  // at the short one
+  std::vector<std::uint8_t> no_row(x.size(), 0);
+  for (std::size_t i = 0; i < x.size(); i += 5) no_row[i] = 1;
+  NeighbourGrid<2> vec, scalar;
+  scalar.set_vector_scan(false);
+  EXPECT_FALSE(scalar.vector_scan());
+  vec.build(std::span<const Vec<2>>(x), cutoff, Vec<2>::Zero(), Vec<2>::Ones(), {}, no_row, short_cutoff);
+  scalar.build(std::span<const Vec<2>>(x), cutoff, Vec<2>::Zero(), Vec<2>::Ones(), {}, no_row, short_cutoff);
+  EXPECT_EQ(vec.list().offset, scalar.list().offset);
+  EXPECT_EQ(vec.list().index, scalar.list().index);
+  EXPECT_EQ(vec.short_list().offset, scalar.short_list().offset);
+  EXPECT_EQ(vec.short_list().index, scalar.short_list().index);
+  // The pairs at the cutoffs are out; coincident ones are in.
+  auto has = [](const NeighbourList& l, std::size_t i, int j) {
+    const auto row = l.of(i);
+    return std::find(row.begin(), row.end(), j) != row.end();
+  };
+  for (std::size_t i = 1; i < 100; ++i) {
+    if (no_row[i + 400] || no_row[i + 600] || no_row[i]) continue;
+    EXPECT_FALSE(has(vec.list(), i + 400, static_cast<int>(i + 500)));
+    EXPECT_FALSE(has(vec.short_list(), i + 600, static_cast<int>(i + 700)));
+    EXPECT_TRUE(has(vec.short_list(), i, static_cast<int>(i + 200)));
+  }
+  EXPECT_GT(vec.list().pairs(), 10 * x.size());  // not vacuous
 }

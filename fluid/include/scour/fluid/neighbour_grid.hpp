@@ -22,6 +22,12 @@ struct NeighbourList {
 template <int D>
 class NeighbourGrid {
  public:
+  NeighbourGrid();
+  // The 2D candidate scan runs four candidates at a time where the CPU has AVX2 (the default);
+  // off, or in 3D, one at a time. The lists are the same either way (tests/unit/test_fluid_grid.cpp).
+  void set_vector_scan(bool on);
+  bool vector_scan() const { return vector_scan_; }
+
   // Builds the list of all pairs (i, j), i != j, with |x_i - x_j| < cutoff. Particles with
   // skip[i] != 0 (when skip is not empty) get no neighbours and are nobody's neighbour;
   // particles with no_row[i] != 0 are others' neighbours but get an empty row themselves
@@ -67,6 +73,7 @@ class NeighbourGrid {
   std::vector<RowAt> row_at_;
   NeighbourList list_, short_;
   bool has_short_ = false;
+  bool vector_scan_ = false;
 };
 
 extern template class NeighbourGrid<2>;
