@@ -247,12 +247,18 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
           break;
         }
         const double alpha = my_rho / total(part_a_);
-        // x = L1^-T x^ moves by alpha t; r^ by alpha A^ p^ = alpha (t + u). (Pipelined, the
-        // static schedule gives each thread its own two blocks, 2j and 2j + 1.)
+        // x = L1^-T x^ moves by alpha t; r^ by alpha A^ p^ = alpha (t + u). Pipelined, each
+        // thread updates its own two blocks, 2j and 2j + 1, in one loop.
+        if (pipelined) {
+          ssor_kernels::update2(pk, vec, starts[b0], starts[b0 + 1], starts[b1], starts[b1 + 1], alpha,
+                                part_c_[static_cast<std::size_t>(b0)], part_c_[static_cast<std::size_t>(b1)]);
+#pragma omp barrier
+        } else {
 #pragma omp for schedule(static)
-        for (int blk = 0; blk < nb; ++blk) {
-          part_c_[static_cast<std::size_t>(blk)] = ssor_kernels::update(pk, vec, starts[blk], starts[blk + 1], alpha);
-        }  // implicit barrier; the next sweeps read the other thread's rows only behind a flag
+          for (int blk = 0; blk < nb; ++blk) {
+            part_c_[static_cast<std::size_t>(blk)] = ssor_kernels::update(pk, vec, starts[blk], starts[blk + 1], alpha);
+          }  // implicit barrier
+        }  // the next sweeps read the other thread's rows only behind a flag
         const double rho_new = total(part_c_);
         beta = rho_new / my_rho;
         my_rho = rho_new;

@@ -10,6 +10,8 @@
 // one fused multiply-add, so the row's other products need not wait for it. Each segment is
 // padded to a multiple of four with zero entries whose column is n, where every gathered
 // vector holds a zero.
+#include <algorithm>
+
 namespace scour::fluid::ssor_kernels {
 
 struct Matrix {
@@ -69,16 +71,36 @@ using BackwardFn = void (*)(const Packed& p, const Vectors& v, int lo, int hi, b
 // with `check`, b = |r|^2 of the true residual r = L1 r^.
 using ForwardFn = Sums (*)(const Packed& p, const Vectors& v, int lo, int hi, bool check, Sums from);
 
-// x += alpha t, r^ -= alpha (t + u), z^ = W r^ on rows [lo, hi); returns their r^ . z^.
+// x += alpha t, r^ -= alpha (t + u), z^ = W r^ on row i; returns its r^ . z^.
+inline double update_row(const Packed& p, const Vectors& v, int i, double alpha) {
+  v.x[i] += alpha * v.t[i];
+  v.rh[i] -= alpha * (v.t[i] + v.u[i]);
+  v.zh[i] = p.w[i] * v.rh[i];
+  return v.rh[i] * v.zh[i];
+}
+
+// The update on rows [lo, hi); returns their r^ . z^, summed in row order.
 inline double update(const Packed& p, const Vectors& v, int lo, int hi, double alpha) {
   double rz = 0;
-  for (int i = lo; i < hi; ++i) {
-    v.x[i] += alpha * v.t[i];
-    v.rh[i] -= alpha * (v.t[i] + v.u[i]);
-    v.zh[i] = p.w[i] * v.rh[i];
-    rz += v.rh[i] * v.zh[i];
-  }
+  for (int i = lo; i < hi; ++i) rz += update_row(p, v, i, alpha);
   return rz;
+}
+
+// The update on two blocks, [lo0, hi0) and [lo1, hi1), their rows taken in turn: each block's
+// r^ . z^ is still summed in its row order (the same bits as two calls of update), but the two
+// chains of dependent additions, which bound the loop, now overlap.
+inline void update2(const Packed& p, const Vectors& v, int lo0, int hi0, int lo1, int hi1, double alpha,
+                    double& rz0, double& rz1) {
+  double s0 = 0, s1 = 0;
+  const int common = std::min(hi0 - lo0, hi1 - lo1);
+  for (int k = 0; k < common; ++k) {
+    s0 += update_row(p, v, lo0 + k, alpha);
+    s1 += update_row(p, v, lo1 + k, alpha);
+  }
+  for (int i = lo0 + common; i < hi0; ++i) s0 += update_row(p, v, i, alpha);
+  for (int i = lo1 + common; i < hi1; ++i) s1 += update_row(p, v, i, alpha);
+  rz0 = s0;
+  rz1 = s1;
 }
 
 }  // namespace scour::fluid::ssor_kernels
