@@ -160,7 +160,9 @@ void Simulation<D>::remove_outside() {
       outflow_removed_ += n;
       out += n;
     }
-  for (std::size_t i = 0; i < p_.size(); ++i) {
+#pragma omp parallel for schedule(static, fluid::kParticleChunk) reduction(+ : out)
+  for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(p_.size()); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     if (!keep_[i]) continue;
     if (!fluid::moves(p_.kind[i])) continue;
     for (int k = 0; k < D; ++k) {

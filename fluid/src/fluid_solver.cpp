@@ -87,8 +87,11 @@ FluidSolver<D>::FluidSolver(const FluidParams& p) : params_(p) {
 template <int D>
 std::pair<double, DtLimit> FluidSolver<D>::stable_dt(const Particles<D>& p) const {
   double u2 = 0;
-  for (std::size_t i = 0; i < p.size(); ++i)
+#pragma omp parallel for schedule(static, kParticleChunk) reduction(max : u2)
+  for (std::ptrdiff_t ii = 0; ii < ssize(p.size()); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     if (moves(p.kind[i])) u2 = std::max(u2, p.velocity[i].squaredNorm());
+  }
   const double l0 = params_.spacing;
   std::pair<double, DtLimit> best{params_.dt_max, DtLimit::Max};
   if (u2 > 0) {
@@ -206,22 +209,29 @@ template <int D>
 bool FluidSolver<D>::list_still_valid(const Particles<D>& p) const {
   const std::size_t n = p.size();
   if (params_.skip_inactive || x_list_.size() != n) return false;
-  if (!std::equal(p.id.begin(), p.id.end(), id_list_.begin())) return false;
-  if (!std::equal(p.kind.begin(), p.kind.end(), kind_list_.begin())) return false;
-  for (std::size_t i = 0; i < n; ++i)
-    if ((p.flags[i] & kListFlags) != flags_list_[i]) return false;
-  return !moved_half_skin(p);
+  const double limit2 = half_skin2();
+  bool same = true;
+#pragma omp parallel for schedule(static, kParticleChunk) reduction(&& : same)
+  for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    same = same && p.id[i] == id_list_[i] && p.kind[i] == kind_list_[i] &&
+           (p.flags[i] & kListFlags) == flags_list_[i] && !((p.position[i] - x_list_[i]).squaredNorm() > limit2);
+  }
+  return same;
 }
 
 template <int D>
 bool FluidSolver<D>::moved_half_skin(const Particles<D>& p) const {
-  const double half_skin = 0.5 * params_.skin * params_.spacing;
-  const double limit2 = half_skin * half_skin;
+  const double limit2 = half_skin2();
   // A non-finite position does not count: no grid can be built on it, and check_state stops
   // the step it came from.
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if ((p.position[i] - x_list_[i]).squaredNorm() > limit2) return true;
-  return false;
+  bool moved = false;
+#pragma omp parallel for schedule(static, kParticleChunk) reduction(|| : moved)
+  for (std::ptrdiff_t ii = 0; ii < ssize(p.size()); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    moved = moved || (p.position[i] - x_list_[i]).squaredNorm() > limit2;
+  }
+  return moved;
 }
 
 template <int D>
@@ -294,7 +304,9 @@ void FluidSolver<D>::detect_surface(const Particles<D>& p) {
     neighbour_count<D>(p.position, list_within(params_.re_pnd * params_.spacing), params_.re_pnd * params_.spacing, count_);
   }
   const double count_limit = params_.count_beta * ref_pnd_.neighbours;
-  for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static, kParticleChunk)
+  for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     dirichlet_[i] = 0;
     unknown_[i] = 0;
     if (!has_p_[i]) continue;
@@ -397,42 +409,53 @@ void FluidSolver<D>::check_state(const Particles<D>& p, double time) const {
   // The PND the pressure must undo: in dem mode the source's, in which pore water (water
   // packed among grains and bed, which no pressure can drain) counts as n0.
   auto pnd_i = [&](std::size_t i) { return source_pnd_ ? pnd_source_[i] : p.pnd[i]; };
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!moving_[i]) continue;
-    const Vec<D>& x = p.position[i];
-    const Vec<D>& u = p.velocity[i];
-    // How far the particle lies beyond the domain box (0 inside). A particle that crosses
-    // the box is removed and counted after the step (an open top, a splash); one beyond it by
-    // more than the margin got there in this single step: it was shot out by a blow-up.
+  // How far particle i lies beyond the domain box (0 inside). A particle that crosses the box
+  // is removed and counted after the step (an open top, a splash); one beyond it by more than
+  // the margin got there in this single step: it was shot out by a blow-up.
+  auto beyond_of = [&](std::size_t i) {
     double beyond = 0;
     for (int k = 0; k < D; ++k) {
       const auto kk = static_cast<std::size_t>(k);
-      beyond = std::max({beyond, params_.domain_lo[kk] - x[k], x[k] - params_.domain_hi[kk]});
+      beyond = std::max({beyond, params_.domain_lo[kk] - p.position[i][k], p.position[i][k] - params_.domain_hi[kk]});
     }
-    const bool finite = x.allFinite() && u.allFinite() && std::isfinite(p.pressure[i]) && std::isfinite(p.pnd[i]);
-    if (finite && u.squaredNorm() <= vmax2 && beyond <= margin && pnd_i(i) <= n_max) continue;
-    // Only a failing particle builds its message (a stream per particle was 1-2 % of a run).
-    std::ostringstream s;
-    s.precision(6);
-    if (!finite)
-      s << "non-finite position, velocity, pressure or PND";
-    else if (u.squaredNorm() > vmax2)
-      s << "speed " << u.norm() << " m/s above stability.max_speed = " << params_.max_speed << " m/s";
-    else if (beyond > margin)
-      s << "particle " << beyond / params_.spacing << " spacings beyond the domain box, more than stability.outside_margin = "
-        << params_.outside_margin << " in one step";
-    else if (pnd_i(i) > n_max)
-      s << "particle number density " << pnd_i(i) / ref_pnd_.n0 << " n0 above stability.max_pnd_ratio = "
-        << params_.max_pnd_ratio;
-    if (!s.str().empty()) {
-      std::ostringstream m;
-      m.precision(6);
-      m << s.str() << " (particle id " << p.id[i] << " at (";
-      for (int k = 0; k < D; ++k) m << (k ? ", " : "") << x[k];
-      m << ") m, t = " << time << " s)";
-      throw StabilityError(m.str(), p.id[i], to3<D>(x));
-    }
+    return beyond;
+  };
+  auto finite_at = [&](std::size_t i) {
+    return p.position[i].allFinite() && p.velocity[i].allFinite() && std::isfinite(p.pressure[i]) && std::isfinite(p.pnd[i]);
+  };
+  // The first failing particle in store order (the lowest index: the same one on any number
+  // of threads); only it builds a message (a stream per particle was 1-2 % of a run).
+  const std::size_t n = p.size();
+  std::size_t first = n;
+#pragma omp parallel for schedule(static, kParticleChunk) reduction(min : first)
+  for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    if (!moving_[i]) continue;
+    const bool fails = !finite_at(i) || p.velocity[i].squaredNorm() > vmax2 || beyond_of(i) > margin || pnd_i(i) > n_max;
+    if (fails) first = std::min(first, i);
   }
+  if (first == n) return;
+  const std::size_t i = first;
+  const Vec<D>& x = p.position[i];
+  const Vec<D>& u = p.velocity[i];
+  std::ostringstream s;
+  s.precision(6);
+  if (!finite_at(i))
+    s << "non-finite position, velocity, pressure or PND";
+  else if (u.squaredNorm() > vmax2)
+    s << "speed " << u.norm() << " m/s above stability.max_speed = " << params_.max_speed << " m/s";
+  else if (beyond_of(i) > margin)
+    s << "particle " << beyond_of(i) / params_.spacing << " spacings beyond the domain box, more than stability.outside_margin = "
+      << params_.outside_margin << " in one step";
+  else
+    s << "particle number density " << pnd_i(i) / ref_pnd_.n0 << " n0 above stability.max_pnd_ratio = "
+      << params_.max_pnd_ratio;
+  std::ostringstream m;
+  m.precision(6);
+  m << s.str() << " (particle id " << p.id[i] << " at (";
+  for (int k = 0; k < D; ++k) m << (k ? ", " : "") << x[k];
+  m << ") m, t = " << time << " s)";
+  throw StabilityError(m.str(), p.id[i], to3<D>(x));
 }
 
 // Pore water (dem mode): a water particle whose PND comes mostly from solids (walls, bed,
@@ -478,7 +501,9 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
   unknown_.resize(n);
   dirichlet_.resize(n);
   density_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static, kParticleChunk)
+  for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     moving_[i] = fluid_moves(p.kind[i], p.flags[i]);
     has_p_[i] = has_pressure(p.kind[i]);
     density_[i] = p.kind[i] == Kind::Sediment && moving_[i] ? params_.sediment_density : params_.density;
@@ -587,15 +612,19 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
 
   t0 = Clock::now();
   const bool clamp = params_.scheme.clamp_negative_pressure;
-  for (std::size_t i = 0; i < n; ++i) {
+  int surface = 0;
+#pragma omp parallel for schedule(static, kParticleChunk) reduction(+ : surface)
+  for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     const int k = ppe_.unknown_of[i];
     double v = k >= 0 ? ppe_.x[k] : 0.0;
     if (clamp && v < 0) v = 0;
     p.pressure[i] = v;
     p.flags[i] = static_cast<std::uint8_t>((p.flags[i] & ~flag::free_surface) |
                                            (dirichlet_[i] ? flag::free_surface : 0));
-    rep.surface += dirichlet_[i];
+    surface += dirichlet_[i];
   }
+  rep.surface += surface;
   gradient<D>(p.position, list_within(params_.re_pnd * l0), p.pressure, has_p_, moving_, params_.re_pnd * l0,
               ref_pnd_.n0, l0, params_.scheme.gradient, work_,
               params_.scheme.gradient_correction);

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <limits>
 #include <regex>
 
@@ -68,6 +70,35 @@ TEST(stability, non_finite_value_names_the_particle) {
     EXPECT_NE(w.find("t = 0.0001 s"), std::string::npos) << w;
     EXPECT_GE(e.particle_id, 0);
   }
+}
+
+// The check runs on every thread, and names the first failing particle in store order on
+// any number of them: here two particles in chunks of different threads are too fast.
+TEST(stability, the_first_failing_particle_is_named_on_any_thread_count) {
+  using namespace scour::fluid;
+  FluidParams fp;
+  fp.spacing = 0.01;
+  const int saved = omp_get_max_threads();
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    FluidSolver<2> solver(fp);
+    Particles<2> p;
+    for (int i = 0; i < 40; ++i)
+      for (int j = 0; j < 40; ++j) p.add(Vec<2>(0.01 * i, 0.01 * j), Vec<2>::Zero(), Kind::Water);
+    p.velocity[1100] = Vec<2>(0.0, 2.0 * fp.max_speed);  // chunk 8: the first thread's on two
+    p.velocity[300] = Vec<2>(2.0 * fp.max_speed, 0.0);   // chunk 2: also the first thread's
+    p.velocity[200] = Vec<2>(0.0, -2.0 * fp.max_speed);  // chunk 1: the second thread's, the lowest index
+    try {
+      solver.step(p, 1e-7, 0.0);
+      FAIL() << "speeds above stability.max_speed must stop the step";
+    } catch (const StabilityError& e) {
+      const std::string w = e.what();
+      EXPECT_NE(w.find("above stability.max_speed"), std::string::npos) << w;
+      EXPECT_EQ(e.particle_id, p.id[200]) << threads << " threads: " << w;
+      EXPECT_NE(w.find("particle id " + std::to_string(p.id[200]) + " "), std::string::npos) << w;
+    }
+  }
+  omp_set_num_threads(saved);
 }
 
 // (a) end to end: a checkpoint with a NaN in it is refused (exit 2), never run on.

@@ -114,6 +114,10 @@ class FluidSolver {
   bool list_still_valid(const Particles<D>& p) const;
   // Some particle has moved by more than half the skin since the last build.
   bool moved_half_skin(const Particles<D>& p) const;
+  double half_skin2() const {  // (half the skin)^2, m^2
+    const double h = 0.5 * params_.skin * params_.spacing;
+    return h * h;
+  }
   // The neighbour list that holds every pair closer than r (m) while the list is valid: the
   // short one (built with (re_pnd + skin) l0) for r up to re_pnd l0, else the full one.
   const NeighbourList& list_within(double r) const {
