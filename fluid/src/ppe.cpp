@@ -126,40 +126,31 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
   // and gets its lowest unknown pinned to p = 0. anchored_ serves as the mark: 1 anchored
   // (touches a Dirichlet particle), 2 reached, 0 not yet. (A union-find over every entry,
   // two root searches per entry, was most of the assembly: 15 000 unknowns and 29 entries a
-  // row in the seawall case. Then one serial breadth-first pass from every anchored row:
-  // 26 % of the 5 mm dam break's assembly on two threads, the other thread idle.)
-  //  1. Each thread spreads the marks breadth-first through its own contiguous range of rows,
-  //     along entries inside the range only (each row is queued once, in the range's part of
-  //     the queue; a thread reads and writes the marks of its range only).
-  //  2. Serially, every row left unmarked that has a marked neighbour is marked and spread
-  //     from, now across ranges. This marks every row of every anchored component: such a
-  //     component holds a marked row, and on any of its paths from a marked row, the first
-  //     unmarked row is found by the scan or reached by a spread.
+  // row in the seawall case. A breadth-first pass from every anchored row, which walks every
+  // entry of nearly every row, was still 26 % of the 5 mm dam break's assembly.)
+  //  1. One sweep from the last row to the first marks each row with a marked neighbour.
+  //     The store is in cell order, rows of cells upwards, so the rows above a row come after
+  //     it; under a free surface on top, the sweep finds a marked neighbour among a row's
+  //     last entries and marks almost every row. Rows left unmarked, counted over whole runs:
+  //     none in the 5 mm dam break to 0.4 s, 0.2 % in the seawall's first 0.5 s and the
+  //     backfill's first 0.3 s.
+  //  2. Every row still unmarked that has a marked neighbour is marked and spread from,
+  //     breadth-first. Only rows of anchored components are ever marked (a row is marked
+  //     through a marked neighbour), and after this every row of such a component is: it
+  //     holds a marked row, and on any of its paths from a marked row the first unmarked row
+  //     is found by the scan or reached by a spread.
   //  3. The rows still unmarked are the components with no anchor; each is walked from its
-  //     lowest row, which is pinned, as the single serial pass did (the same rows: the same
-  //     system, bit for bit, on any number of threads).
+  //     lowest row, which is pinned: the same rows as one breadth-first pass would pin.
   auto& queue = sys.queue_;
   auto& mark = sys.anchored_;
   queue.resize(static_cast<std::size_t>(n));
-  const int teams = n >= kParallelComponentRows ? omp_get_max_threads() : 1;
-#pragma omp parallel num_threads(teams) if (teams > 1)
-  {
-    const long t = omp_get_thread_num(), count = omp_get_num_threads();
-    const int lo = static_cast<int>(n * t / count), hi = static_cast<int>(n * (t + 1) / count);
-    std::size_t head = static_cast<std::size_t>(lo), tail = head;
-    for (int k = lo; k < hi; ++k)
-      if (mark[static_cast<std::size_t>(k)]) queue[tail++] = k;
-    // Once every row of the range is marked (tail == hi) nothing more can be: stop.
-    while (head < tail && tail < static_cast<std::size_t>(hi)) {
-      const int k = queue[head++];
-      for (int s = outer[k]; s < outer[k + 1]; ++s) {
-        const int j = inner[s];
-        if (j >= lo && j < hi && !mark[static_cast<std::size_t>(j)] && val[s] != 0.0) {
-          mark[static_cast<std::size_t>(j)] = 2;
-          queue[tail++] = j;
-        }
+  for (int k = n - 1; k >= 0; --k) {
+    if (mark[static_cast<std::size_t>(k)]) continue;
+    for (int s = outer[k + 1] - 1; s >= outer[k]; --s)
+      if (mark[static_cast<std::size_t>(inner[s])] && val[s] != 0.0) {
+        mark[static_cast<std::size_t>(k)] = 2;
+        break;
       }
-    }
   }
   // Steps 2 and 3 queue only rows unmarked after step 1, each once: the queue holds them.
   std::size_t head = 0, tail = 0;
@@ -175,17 +166,16 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
       }
     }
   };
-  if (teams > 1)
-    for (int k = 0; k < n; ++k) {
-      if (mark[static_cast<std::size_t>(k)]) continue;
-      for (int s = outer[k]; s < outer[k + 1]; ++s)
-        if (mark[static_cast<std::size_t>(inner[s])] && val[s] != 0.0) {
-          mark[static_cast<std::size_t>(k)] = 2;
-          queue[tail++] = k;
-          spread();
-          break;
-        }
-    }
+  for (int k = 0; k < n; ++k) {
+    if (mark[static_cast<std::size_t>(k)]) continue;
+    for (int s = outer[k]; s < outer[k + 1]; ++s)
+      if (mark[static_cast<std::size_t>(inner[s])] && val[s] != 0.0) {
+        mark[static_cast<std::size_t>(k)] = 2;
+        queue[tail++] = k;
+        spread();
+        break;
+      }
+  }
   sys.pinned_clusters = 0;
   for (int k = 0; k < n; ++k) {
     if (mark[static_cast<std::size_t>(k)]) continue;

@@ -168,17 +168,22 @@ TEST(fluid_ppe, only_clusters_without_dirichlet_are_pinned) {
   EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
 }
 
-// The component pass of a system of kParallelComponentRows unknowns or more starts with one
-// breadth-first pass per thread over its own range of rows. Here the rows split between the
-// threads' ranges inside the middle block, whose only free surface is its top row (the last
-// rows): its rows in the first range are reached only across the range boundary. The pass must
-// still pin exactly the blocks with no free surface, at their lowest rows, and give the same
-// system, bit for bit, on one, two and three threads.
-TEST(fluid_ppe, component_pass_split_between_threads_pins_what_one_pass_pins) {
+// The component pass first sweeps from the last row to the first, marking each row with a
+// marked neighbour: enough where the free surface is on top, as the rows above a row come
+// after it. Here the middle block's free surface is its bottom row (its first rows): the sweep
+// marks only the rows near it, and the breadth-first spread from the rows it left must mark
+// the rest. Only the blocks with no free surface may be pinned, at their lowest rows, and the
+// system must be the same, bit for bit, on one, two and three threads.
+TEST(fluid_ppe, component_pass_reaches_rows_below_which_the_surface_lies) {
   const double l0 = 0.01;
+  Scene bottom = block(40, 45, l0, 12, /*with_surface=*/false);
+  for (std::size_t i = 0; i < 40; ++i) {  // the first row (j = 0) is free surface
+    bottom.unknown[i] = 0;
+    bottom.dirichlet[i] = 1;
+  }
   // Each 6 and 5 spacings clear of the block before it.
-  ThreeBlocks t = three_blocks(block(40, 30, l0, 11, /*with_surface=*/false), block(40, 45, l0, 12, /*with_surface=*/true),
-                               0.45, block(8, 8, l0, 13, /*with_surface=*/false), 0.9);
+  ThreeBlocks t = three_blocks(block(40, 30, l0, 11, /*with_surface=*/false), bottom, 0.45,
+                               block(8, 8, l0, 13, /*with_surface=*/false), 0.9);
   const int saved = omp_get_max_threads();
   std::vector<PpeSystem> systems;
   for (const int threads : {1, 2, 3}) {
@@ -188,12 +193,6 @@ TEST(fluid_ppe, component_pass_split_between_threads_pins_what_one_pass_pins) {
   }
   omp_set_num_threads(saved);
   const PpeSystem& one = systems.front();
-  const int n = static_cast<int>(one.A.rows());
-  ASSERT_GE(n, kParallelComponentRows);
-  // The boundary of two ranges falls inside the middle block, below its surface.
-  const int b_lo = one.unknown_of[t.first_b], b_hi = one.unknown_of[t.first_c - 41];  // below its top row
-  ASSERT_LT(b_lo, n / 2);
-  ASSERT_GT(b_hi, n / 2);
   for (const PpeSystem& sys : systems) {
     EXPECT_EQ(sys.pinned_clusters, 2);
     const std::vector<std::size_t> rows = pinned_particles(sys, t.s.x.size());

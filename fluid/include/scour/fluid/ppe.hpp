@@ -19,10 +19,6 @@ namespace scour::fluid {
 // so its rows are also its columns.
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 
-// From this many unknowns on, assemble_ppe's pass over the connected components starts with
-// one breadth-first pass per thread over its own range of rows (below it, one serial pass).
-inline constexpr int kParallelComponentRows = 2048;
-
 struct PpeSystem {
   SparseMatrix A;
   Eigen::VectorXd b;
