@@ -209,6 +209,8 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   }
   // The full state between two steps, and how much of the output it accounts for.
   long checkpoint_step = resume ? sim.steps() : -1;
+  double checkpoint_wall = wall();  // when the last checkpoint was written (or this run began)
+  std::size_t checkpoints = 0;
   auto write_checkpoint = [&] {
     if (sim.steps() == checkpoint_step) return;  // this state is the checkpoint already
     checkpoint_step = sim.steps();
@@ -235,6 +237,8 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
     a.i64["out.dt_limits"] = n;
     a.put_int("out.threads", omp_get_max_threads());
     io::write_archive(opt.out / "checkpoint.h5", a);
+    checkpoint_wall = wall();
+    ++checkpoints;
   };
 
   std::string exit_state = "completed";
@@ -263,7 +267,8 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
       if (series_clock.due(sim.time())) write_row();
       const bool snapshot = snap_clock.due(sim.time());
       if (snapshot) write_snapshot();
-      if (c.output.checkpoint_interval > 0 ? checkpoint_clock.due(sim.time()) : snapshot) write_checkpoint();
+      const bool checkpoint_due = c.output.checkpoint_interval > 0 ? checkpoint_clock.due(sim.time()) : snapshot;
+      if (checkpoint_due && wall() - checkpoint_wall >= c.output.checkpoint_wall_interval) write_checkpoint();
       output_seconds += std::chrono::duration<double>(Clock::now() - t_out).count();
       const double w = wall();
       if (!opt.quiet && (tty ? w - last_progress > 0.2 : w - last_progress > c.output.progress_interval)) {
@@ -328,6 +333,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
       .set("generated_particles", sim.generated())
       .set("skipped", sim.skipped())
       .set("snapshots", snapshots.count())
+      .set("checkpoints", checkpoints)
       .set("exit", exit_state);
   if (!message.empty()) s.set("message", message);
   io::write_text_atomic(opt.out / "summary.json", s.dump() + "\n");

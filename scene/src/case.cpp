@@ -472,6 +472,7 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   c.output.series_interval = o.number("series_interval");
   c.output.progress_interval = o.number("progress_interval");
   c.output.checkpoint_interval = o.number("checkpoint_interval");
+  c.output.checkpoint_wall_interval = o.number("checkpoint_wall_interval");
 
   reader.check_unknown();
   try {

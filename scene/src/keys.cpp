@@ -171,6 +171,7 @@ constexpr std::array kKeys{
   KeySpec{"output.series_interval", K::Number, "s", "0.01", 0, inf, true, false, "", "Simulated time between rows of series.csv."},
   KeySpec{"output.progress_interval", K::Number, "s", "1.0", 0, inf, true, false, "", "Wall time between progress lines when stderr is not a terminal."},
   KeySpec{"output.checkpoint_interval", K::Number, "s", "0.0", 0, inf, false, false, "", "Simulated time between restart checkpoints (checkpoint.h5, scour run --resume); 0: one with every snapshot. A checkpoint is also written at the end, on SIGINT/SIGTERM and, with the last good state, when the run becomes unstable."},
+  KeySpec{"output.checkpoint_wall_interval", K::Number, "s", "30.0", 0, inf, false, false, "", "Wall-clock time that must have passed since the last checkpoint before the next periodic one (output.checkpoint_interval) is written; the due ones in between are skipped. 0: every one is written. Bounds what a hard kill or a crash loses to this much computing and keeps checkpoints of short or fast runs from costing run time; the checkpoints at the end, at --stop-at, on SIGINT/SIGTERM and on an instability are always written."},
 };
 // clang-format on
 }  // namespace

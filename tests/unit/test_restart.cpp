@@ -156,7 +156,8 @@ TEST(restart, erodible_dam_break_resumed_twice_is_bit_identical) {
 // resumed runs end as the uninterrupted one, with particles picked up by then.
 TEST(restart, interrupted_and_killed_runs_resume_bit_identical) {
   const std::string c = case_file("dam_break_erodible.toml").string() + kQuiet +
-                        " --set particles.spacing=0.01 --set time.end=0.35 --set output.checkpoint_interval=0.05";
+                        " --set particles.spacing=0.01 --set time.end=0.35 --set output.checkpoint_interval=0.05"
+                        " --set output.checkpoint_wall_interval=0";
   const auto a = scratch("restart_sig_a"), b = scratch("restart_sig_b"), k = scratch("restart_sig_k");
   ASSERT_EQ(run_scour("run " + c + " --out " + a.string()).code, 0);
   const Series sa = read_series(a / "series.csv");
@@ -179,6 +180,39 @@ TEST(restart, interrupted_and_killed_runs_resume_bit_identical) {
   const Result rk = run_scour("run --resume " + k.string() + " --quiet");
   ASSERT_EQ(rk.code, 0) << rk.output;
   expect_same_run(a, k);
+}
+
+// A periodic checkpoint waits until output.checkpoint_wall_interval s of wall time have
+// passed since the last one. With 0, every snapshot but the first (t = 0) comes with one (the
+// last is the end's); with an interval longer than the run, only the end's is written, and a
+// run killed before its end leaves none.
+TEST(restart, periodic_checkpoints_wait_for_the_wall_interval) {
+  const std::string c = case_file("dam_break.toml").string() + kQuiet +
+                        " --set particles.spacing=0.02 --set output.snapshot_interval=0.02";
+  auto summary_int = [](const fs::path& dir, const std::string& key) {
+    const std::string s = slurp(dir / "summary.json"), k = "\"" + key + "\": ";
+    const auto at = s.find(k);
+    EXPECT_NE(at, std::string::npos) << key;
+    return at == std::string::npos ? -1L : std::stol(s.substr(at + k.size()));
+  };
+  const auto every = scratch("checkpoint_wall_0"), one = scratch("checkpoint_wall_long");
+  ASSERT_EQ(run_scour("run " + c + " --set time.end=0.2 --set output.checkpoint_wall_interval=0 --out " +
+                      every.string()).code, 0);
+  EXPECT_EQ(summary_int(every, "snapshots"), 11);
+  EXPECT_EQ(summary_int(every, "checkpoints"), 10);
+  ASSERT_EQ(run_scour("run " + c + " --set time.end=0.2 --set output.checkpoint_wall_interval=1e6 --out " +
+                      one.string()).code, 0);
+  EXPECT_EQ(summary_int(one, "snapshots"), 11);
+  EXPECT_EQ(summary_int(one, "checkpoints"), 1);
+  EXPECT_NEAR(scour::io::read_archive(one / "checkpoint.h5").scalar("sim.time"), 0.2, 1e-9);
+
+  const auto k = scratch("checkpoint_wall_killed");
+  const pid_t pid =
+      spawn_scour("run " + c + " --set time.end=5 --set output.checkpoint_wall_interval=1e6 --out " + k.string());
+  ASSERT_TRUE(wait_lines(k / "series.csv", 30));  // t >= 0.29 s: 14 snapshots were due
+  ::kill(pid, SIGKILL);
+  wait_exit(pid);
+  EXPECT_FALSE(fs::exists(k / "checkpoint.h5"));
 }
 
 // dem mode (cases/backfill.toml, coarse and short): the DEM grains with their contact

@@ -92,6 +92,9 @@ struct OutputSpec {
   double series_interval = 0.01;
   double progress_interval = 1.0;  // s of wall time between progress lines without a terminal
   double checkpoint_interval = 0;  // s of simulated time between checkpoints; 0: with every snapshot
+  // s of wall time that must pass since the last checkpoint before a periodic one is written
+  // (the checkpoints at the end, at a stop, on a signal and on an instability always are)
+  double checkpoint_wall_interval = 30;
 };
 
 struct Case {
