@@ -35,17 +35,16 @@ constexpr LeftPack kLeftPack{};
 
 // The 2D candidate scan of one run of slots [s, hi), four candidates at a time: the squared
 // distances as the scalar loop computes them (the same subtractions and products, and
-// x^2 + y^2 added in one operation, which is exact-commutative), then each list's kept
-// indices packed to the front of four lanes and stored at once (up to three slots past the
-// row's end are written and later overwritten: the arenas hold four spare slots). Returns
+// x^2 + y^2 added in one operation, which is exact-commutative), then the kept indices
+// packed to the front of four lanes and stored at once (up to three slots past the row's end
+// are written and later overwritten: the arenas hold four spare slots). Returns
 // the first slot left for the scalar loop.
 __attribute__((target("avx2,popcnt"))) int scan_run_avx2(const int* sorted, const double* sx, int s, int hi,
-                                                          const double* xi, int self, double c2, double s2,
-                                                          int* row, int& w, int* short_row, int& ws) {
+                                                          const double* xi, int self, double c2, int* row, int& w) {
   const __m256d centre = _mm256_setr_pd(xi[0], xi[1], xi[0], xi[1]);
-  const __m256d cut = _mm256_set1_pd(c2), short_cut = _mm256_set1_pd(s2);
+  const __m256d cut = _mm256_set1_pd(c2);
   const __m128i me = _mm_set1_epi32(self);
-  int nw = w, nws = ws;
+  int nw = w;
   for (; s + 4 <= hi; s += 4) {
     const __m256d a = _mm256_sub_pd(_mm256_loadu_pd(sx + 2 * s), centre);      // x0 y0 x1 y1
     const __m256d b = _mm256_sub_pd(_mm256_loadu_pd(sx + 2 * s + 4), centre);  // x2 y2 x3 y3
@@ -54,16 +53,11 @@ __attribute__((target("avx2,popcnt"))) int scan_run_avx2(const int* sorted, cons
     const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(sorted + s));
     const int others = ~_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(j, me))) & 15;
     const int in = _mm256_movemask_pd(_mm256_cmp_pd(d2, cut, _CMP_LT_OQ)) & others;
-    const int in_short = _mm256_movemask_pd(_mm256_cmp_pd(d2, short_cut, _CMP_LT_OQ)) & others;
     _mm_storeu_si128(reinterpret_cast<__m128i*>(row + nw),
                      _mm_shuffle_epi8(j, _mm_load_si128(reinterpret_cast<const __m128i*>(kLeftPack.control[in]))));
     nw += __builtin_popcount(static_cast<unsigned>(in));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(short_row + nws),
-                     _mm_shuffle_epi8(j, _mm_load_si128(reinterpret_cast<const __m128i*>(kLeftPack.control[in_short]))));
-    nws += __builtin_popcount(static_cast<unsigned>(in_short));
   }
   w = nw;
-  ws = nws;
   return s;
 }
 #endif
@@ -201,7 +195,7 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
       if (arena.size() < used + candidates + 4) arena.resize(2 * (used + candidates) + 4);
       if (short_arena.size() < short_used + candidates + 4) short_arena.resize(2 * (short_used + candidates) + 4);
       int* row = arena.data() + used;
-      int* short_row = short_arena.data() + short_used;  // written even without a short list (ws stays 0)
+      int* short_row = short_arena.data() + short_used;  // written only with a short list
       const Vec<D> xi = x[i];
       const int self = static_cast<int>(i);
       int w = 0, ws = 0;
@@ -209,20 +203,24 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
         int s = lo;
 #ifdef SCOUR_GRID_HAVE_AVX2
         if constexpr (D == 2)
-          if (vector_scan) s = scan_run_avx2(sorted_.data(), sorted_x_.data()->data(), lo, hi, xi.data(), self, c2, s2, row, w, short_row, ws);
+          if (vector_scan) s = scan_run_avx2(sorted_.data(), sorted_x_.data()->data(), lo, hi, xi.data(), self, c2, row, w);
 #endif
         for (; s < hi; ++s) {
           const int j = sorted_[static_cast<std::size_t>(s)];
           const double d2 = (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm();
-          const int other = j != self;
           row[w] = j;
-          w += (d2 < c2) & other;
-          short_row[ws] = j;
-          ws += (d2 < s2) & other;
+          w += (d2 < c2) & (j != self);
         }
       });
       sort_row(row, w);
-      if (has_short_) sort_row(short_row, ws);
+      // The short row is the sorted long row filtered by the short cutoff: already in order.
+      // Its distances are those of the scan (the same subtractions and products).
+      if (has_short_)
+        for (int k = 0; k < w; ++k) {
+          const int j = row[k];
+          short_row[ws] = j;
+          ws += (x[static_cast<std::size_t>(j)] - xi).squaredNorm() < s2;
+        }
       count_[i] = w;
       short_count_[i] = has_short_ ? ws : 0;
       row_at_[i] = {static_cast<int>(tid), used, short_used};
