@@ -189,6 +189,13 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   // Checkpoints never clip a step (the run is the same with or without them).
   OutputClock checkpoint_clock(c.output.checkpoint_interval > 0 ? c.output.checkpoint_interval : 1.0, c.time_end, eps);
   long total_iterations = 0;
+  // Pressure solves by the solver that gave them (auto: the one it chose), and auto's probes.
+  const fluid::SolverType kConcrete[] = {fluid::SolverType::CgIncompleteCholesky, fluid::SolverType::CgJacobi,
+                                         fluid::SolverType::Cholmod, fluid::SolverType::CgAmg,
+                                         fluid::SolverType::CgSsor};
+  long ppe_solves[std::size(kConcrete)] = {};
+  long ppe_probes = 0;
+  const std::string_view configured_solver = fluid::solver_type_name(c.fluid.solver.type);
   double particle_steps = 0;  // ∑ over steps of the particle count (the count changes in open cases)
   double output_seconds = 0;
   std::map<std::string, long> dt_limits;
@@ -198,6 +205,11 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
     series_clock.set_index(resume->integer("out.series_clock"));
     checkpoint_clock.set_index(resume->integer("out.checkpoint_clock"));
     total_iterations = resume->integer("out.total_iterations");
+    if (resume->i64.count("out.ppe_solves")) {
+      const auto& v = resume->i64_at("out.ppe_solves", std::size(kConcrete));
+      std::copy(v.begin(), v.end(), ppe_solves);
+      ppe_probes = resume->integer("out.ppe_probes");
+    }
     particle_steps = resume->f64.count("out.particle_steps") ? resume->scalar("out.particle_steps")
                                                               : double(sim.steps()) * double(sim.particles().size());
     const auto& n = resume->i64_at("out.dt_limits", std::size(kLimits));
@@ -228,6 +240,8 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
     a.put("out.last_snapshot_time", last_snapshot_time);
     a.put("out.wall_seconds", wall());
     a.put_int("out.total_iterations", total_iterations);
+    a.i64["out.ppe_solves"] = std::vector<std::int64_t>(std::begin(ppe_solves), std::end(ppe_solves));
+    a.put_int("out.ppe_probes", ppe_probes);
     a.put("out.particle_steps", particle_steps);
     std::vector<std::int64_t> n;
     for (auto l : kLimits) {
@@ -262,6 +276,11 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
       opt.governor->poll();
       particle_steps += static_cast<double>(sim.particles().size());
       total_iterations += last.solve.iterations;
+      if (last.unknowns > 0) {
+        const std::string_view used = last.solve.solver.empty() ? configured_solver : last.solve.solver;
+        for (std::size_t k = 0; k < std::size(kConcrete); ++k) ppe_solves[k] += used == fluid::solver_type_name(kConcrete[k]);
+        ppe_probes += last.solve.probe;
+      }
       ++dt_limits[fluid::to_string(sim.last_dt_limit())];
       const auto t_out = Clock::now();
       if (series_clock.due(sim.time())) write_row();
@@ -309,6 +328,9 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   particles.set("start", counts_json(start_counts)).set("end", counts_json(sim.counts()));
   io::JsonObject limits;
   for (const auto& [k, v] : dt_limits) limits.set(k, v);
+  io::JsonObject ppe_solves_json;
+  for (std::size_t k = 0; k < std::size(kConcrete); ++k)
+    if (ppe_solves[k] > 0) ppe_solves_json.set(std::string(fluid::solver_type_name(kConcrete[k])), ppe_solves[k]);
   io::JsonObject s;
   s.set("case", c.name)
       .set("case_file", c.file.string())
@@ -324,6 +346,8 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
       .set("thread_changes", opt.governor->changes())
       .set("solver", std::string(fluid::solver_type_name(c.fluid.solver.type)))
       .set("mean_ppe_iterations", sim.steps() ? double(total_iterations) / sim.steps() : 0.0)
+      .set("ppe_solves", ppe_solves_json)
+      .set("ppe_probes", ppe_probes)
       .set("phase_seconds", phases)
       .set("dt_limits", limits)
       .set("particles", particles)

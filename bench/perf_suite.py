@@ -17,12 +17,13 @@ it imports no numpy for that reason); rows at or below it have peak_rss_exact = 
            iterations, peak RSS: dam break l0 = 5 mm to 0.4 s, erodible dam break as shipped
            (10 mm, 1 s), seawall backwash at 10 mm in pickup and in dem mode, full 10 s
            (about 5 min each on 2 threads).                     -> perf_phases.csv
-  scaling  dam break at l0 = 5, 2.5, 1.6, 1.1, 0.7 mm (about 4.5e3 .. 1.7e5 particles), the
+  scaling  dam break at l0 = 5, 2.5, 1.6, 1.1, 0.64 mm (about 4.5e3 .. 2.1e5 particles), the
            first 0.03 s (some tens of steps), threads 1 and 2, solvers cg-jacobi, cg-ssor, cg-amg:
            µs per particle-step, solve share, iterations, kB per particle. -> perf_scaling.csv
-  solvers  cg-jacobi, cg-ssor, cg-ic, cholmod, cg-amg end to end on the dam break at 5, 2.5 and
-           1.6 mm (first 0.05 s), 2 threads; `fastest` marks the quickest solver of each size
-           and thread count (what picks the default by size).  -> perf_solvers.csv
+  solvers  cg-jacobi, cg-ssor, cg-ic, cholmod, cg-amg and auto end to end on the dam break at 5,
+           2.5 and 1.6 mm (first 0.05 s), 2 threads; `fastest` marks the quickest of the five
+           solvers of each size and thread count, `wall_vs_fastest` gives every run's time
+           against it (auto's: how well the default chose).  -> perf_solvers.csv
   skips    dam break 5 mm with fluid.skip_inactive = false and true, seawall in pickup mode
            (DEM skipped), the dry granular pile (no fluid, no pressure solve): time and the
            summary's `skipped` list.                            -> perf_skips.csv
@@ -185,6 +186,10 @@ def run(job):
     m = re.search(r"(\d+) fixed particles a step on average", row["skipped"])
     row["skipped_particles_mean"] = int(m.group(1)) if m else 0
     row["snapshots"] = int(num(s, "snapshots"))
+    # Pressure solves by the solver that gave them (auto: the one it chose), e.g. "cg-ssor 61".
+    ps = s.get("ppe_solves", {})
+    row["ppe_solves"] = "; ".join(f"{k} {v}" for k, v in ps.items()) if isinstance(ps, dict) else ""
+    row["ppe_probes"] = int(num(s, "ppe_probes"))
     return row
 
 
@@ -244,7 +249,7 @@ PHASES_COLS = [("label", 20), ("threads", 3), ("particles", 7), ("steps", 6), ("
                ("us_per_particle_step", 7), ("mean_ppe_iterations", 6), ("grid_share", 6), ("assembly_share", 6),
                ("solve_share", 6), ("erosion_share", 6), ("output_share", 6), ("other_share", 6), ("peak_rss_kb", 8)]
 
-SCALING_L0 = [0.005, 0.0025, 0.0016, 0.0011, 0.0007]
+SCALING_L0 = [0.005, 0.0025, 0.0016, 0.0011, 0.00064]
 
 
 def dam_break_job(section, l0, solver, end, threads):
@@ -259,15 +264,15 @@ def scaling_jobs(a, threads):
     if a.scaling_l0:
         l0s = a.scaling_l0
     end = "0.005" if a.quick else "0.03"
-    return [dam_break_job("scaling", l0, solver, end, t)
-            for l0 in l0s for solver in ("cg-jacobi", "cg-ssor", "cg-amg") for t in threads]
+    solvers = a.scaling_solvers or ["cg-jacobi", "cg-ssor", "cg-amg"]
+    return [dam_break_job("scaling", l0, solver, end, t) for l0 in l0s for solver in solvers for t in threads]
 
 
 SCALING_COLS = [("label", 26), ("threads", 3), ("particles", 7), ("steps", 5), ("wall_s", 8),
                 ("us_per_particle_step", 7), ("solve_share", 6), ("mean_ppe_iterations", 6), ("peak_rss_kb", 8),
                 ("kb_per_particle", 6)]
 
-SOLVERS = ["cg-jacobi", "cg-ssor", "cg-ic", "cholmod", "cg-amg"]
+SOLVERS = ["cg-jacobi", "cg-ssor", "cg-ic", "cholmod", "cg-amg", "auto"]
 SOLVER_L0 = [0.005, 0.0025, 0.0016]
 
 
@@ -278,11 +283,13 @@ def solvers_jobs(a, threads):
 
 
 SOLVERS_COLS = [("label", 26), ("threads", 3), ("particles", 7), ("steps", 5), ("wall_s", 8),
-                ("us_per_particle_step", 7), ("solve_s", 8), ("mean_ppe_iterations", 6), ("peak_rss_kb", 8)]
+                ("us_per_particle_step", 7), ("solve_s", 8), ("mean_ppe_iterations", 6), ("peak_rss_kb", 8),
+                ("ppe_solves", 22)]
 
 
 def solvers_finish(table):
-    """Mark the fastest solver (least wall time, successful runs only) of each size and thread count."""
+    """Mark the fastest solver (least wall time, successful runs only) of each size and thread count;
+    auto, which runs one of the others, is given its time relative to that one but is never marked."""
     groups = {}
     for r in table.rows:
         r["fastest"] = 0
@@ -290,7 +297,8 @@ def solvers_finish(table):
             groups.setdefault((r["spacing_m"], r["threads"]), []).append(r)
     print("fastest solver by size:")
     for (l0, t), rs in groups.items():
-        best = min(rs, key=lambda r: r["wall_s"])
+        concrete = [r for r in rs if r["solver"] != "auto"] or rs
+        best = min(concrete, key=lambda r: r["wall_s"])
         best["fastest"] = 1
         for r in rs:
             r["wall_vs_fastest"] = round(r["wall_s"] / best["wall_s"], 3)
@@ -395,7 +403,13 @@ def main():
     ap.add_argument("--no-plot", action="store_true", help="don't run scripts/plot_perf.py at the end")
     ap.add_argument("--scaling-l0", default="", help="spacings (m) of the scaling section, e.g. 0.005,0.0025 "
                                                      "(default " + ",".join(f"{l:g}" for l in SCALING_L0) + ")")
+    ap.add_argument("--scaling-solvers", default="", help="solvers of the scaling section, e.g. cg-ssor,cg-amg "
+                                                          "(default cg-jacobi,cg-ssor,cg-amg)")
     a = ap.parse_args()
+    a.scaling_solvers = [v for v in a.scaling_solvers.split(",") if v]
+    known = {"cg-jacobi", "cg-ssor", "cg-ic", "cholmod", "cg-amg", "auto"}
+    if any(v not in known for v in a.scaling_solvers):
+        ap.error("--scaling-solvers: choose from " + ",".join(sorted(known)))
     try:
         a.scaling_l0 = [float(v) for v in a.scaling_l0.split(",") if v]
     except ValueError:

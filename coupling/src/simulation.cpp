@@ -291,6 +291,9 @@ void Simulation<D>::save(io::Archive& a) const {
   a.put("sim.boundary_seconds", boundary_seconds_);
   a.put("sim.dem_seconds", dem_seconds_);
   a.put_int("fluid.failed_solves", fluid_.failed_solves());
+  const fluid::SolverMemory mem = fluid_.solver_memory();
+  a.put_int("fluid.solver_choice", mem.choice);
+  a.put_int("fluid.solver_since_probe", mem.since_probe);
   // The next step may reorder the store by the cell order of the last neighbour build.
   std::vector<int> order;
   fluid_.grid().cell_order(p_.position, order);
@@ -356,6 +359,16 @@ void Simulation<D>::restore(const io::Archive& a) {
   // Checkpoints written before the DEM had its own timer counted it in the boundaries'.
   dem_seconds_ = a.f64.count("sim.dem_seconds") ? a.scalar("sim.dem_seconds") : 0.0;
   fluid_.set_failed_solves(static_cast<int>(a.integer("fluid.failed_solves")));
+  // Checkpoints written before auto probed have no solver memory: auto probes on the next
+  // large system (which the run that wrote them never did).
+  if (a.i64.count("fluid.solver_choice")) {
+    try {
+      fluid_.set_solver_memory({static_cast<int>(a.integer("fluid.solver_choice")),
+                                static_cast<int>(a.integer("fluid.solver_since_probe"))});
+    } catch (const std::invalid_argument& e) {
+      throw io::ArchiveError(std::string("checkpoint: ") + e.what());
+    }
+  }
   a.get_int("sim.cell_order", order_);
   restored_order_ = true;
 

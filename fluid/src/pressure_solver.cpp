@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace scour::fluid {
@@ -194,19 +195,51 @@ class CholmodSolver final : public PressureSolver {
   Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> llt_;
 };
 
-// SolverType::Auto: each system goes to the solver that is faster at its size. Both keep
-// their buffers, so switching as the water count crosses the threshold allocates nothing.
+// SolverType::Auto (pressure_solver.hpp): CG-SSOR for small systems; for large ones the
+// solver its last probe chose. Both solvers keep their buffers, so switching allocates nothing;
+// a probe copies the warm start (allocating only when the size changed since the last probe).
 class AutoSolver final : public PressureSolver {
  public:
   explicit AutoSolver(const SolverParams& p) : small_(p), large_(p) {}
   SolveStats solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x) override {
-    return A.rows() < kAutoAmgUnknowns ? small_.solve(A, b, x) : large_.solve(A, b, x);
+    if (A.rows() < kAutoAmgUnknowns) return named(small_.solve(A, b, x), small_);
+    if (choice_ != 0 && since_probe_ < kAutoProbeEvery) {
+      ++since_probe_;
+      return choice_ == 1 ? named(small_.solve(A, b, x), small_) : named(large_.solve(A, b, x), large_);
+    }
+    trial_ = x;
+    const SolveStats ss = small_.solve(A, b, trial_);
+    const SolveStats sa = large_.solve(A, b, x);
+    // CG-SSOR unless CG-AMG converged and costs less; where neither converged, CG-AMG's result
+    // (what auto gave large systems before it probed).
+    const bool amg = sa.converged ? !ss.converged || auto_prefers_amg(ss.iterations, sa.iterations) : !ss.converged;
+    choice_ = amg ? 2 : 1;
+    since_probe_ = 1;
+    SolveStats out = amg ? named(sa, large_) : named(ss, small_);
+    if (!amg) x = trial_;
+    out.probe = true;
+    return out;
   }
   std::string_view name() const override { return "auto"; }
+  SolverMemory memory() const override { return {choice_, since_probe_}; }
+  void restore(const SolverMemory& m) override {
+    if (m.choice < 0 || m.choice > 2 || m.since_probe < 0 || m.since_probe > kAutoProbeEvery ||
+        (m.choice == 0) != (m.since_probe == 0))
+      throw std::invalid_argument("auto solver memory out of range (choice 0..2, since_probe 0.." +
+                                  std::to_string(kAutoProbeEvery) + ", both 0 or neither)");
+    choice_ = m.choice;
+    since_probe_ = m.since_probe;
+  }
 
  private:
+  static SolveStats named(SolveStats s, const PressureSolver& by) {
+    s.solver = by.name();
+    return s;
+  }
   SsorCg small_;
   AmgCg large_;
+  Eigen::VectorXd trial_;
+  int choice_ = 0, since_probe_ = 0;
 };
 
 }  // namespace

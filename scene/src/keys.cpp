@@ -63,7 +63,7 @@ constexpr std::array kKeys{
   KeySpec{"fluid.skip_inactive", K::Boolean, "-", "false", -inf, inf, false, false, "", "Leave wall, dummy and bed particles with no water or grain within two neighbour-grid cells out of the step's grid and operators (they cannot touch the flow); false keeps every particle in."},
   KeySpec{"fluid.neighbour_skin", K::Number, "spacing", "0.5", 0, 2, true, false, "", "Extra neighbour-list radius: the list is kept, across steps, until some particle has moved by half of it."},
 
-  KeySpec{"solver.type", K::String, "-", "\"auto\"", -inf, inf, false, false, "auto|cg-ic|cg-jacobi|cg-ssor|cg-amg|cholmod", "Pressure solver: conjugate gradient (warm-started) with incomplete Cholesky, Jacobi, block-SSOR (Eisenstat form) or aggregation-multigrid (one V-cycle) preconditioner, or CHOLMOD direct; auto: cg-ssor below 4000 unknowns, cg-amg from there (each step by its own size)."},
+  KeySpec{"solver.type", K::String, "-", "\"auto\"", -inf, inf, false, false, "auto|cg-ic|cg-jacobi|cg-ssor|cg-amg|cholmod", "Pressure solver: conjugate gradient (warm-started) with incomplete Cholesky, Jacobi, block-SSOR (Eisenstat form) or aggregation-multigrid (one V-cycle) preconditioner, or CHOLMOD direct; auto: cg-ssor below 4000 unknowns; from there it probes the first such system and every 200th after it (cg-ssor and cg-amg both solve it) and keeps the cheaper by their iterations, one cg-amg iteration counted as 3.9 cg-ssor ones, until the next probe (summary.json: ppe_solves, ppe_probes)."},
   KeySpec{"solver.tolerance", K::Number, "-", "1e-8", 0, 1, true, true, "", "Relative residual of the iterative solvers."},
   KeySpec{"solver.max_iterations", K::Integer, "-", "2000", 1, 1e7, false, false, "", "Iteration limit of the iterative solvers."},
 

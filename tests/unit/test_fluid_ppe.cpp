@@ -237,23 +237,105 @@ TEST(fluid_ppe, cholmod_and_cg_agree) {
   EXPECT_LT(s_warm.iterations, s_jac.iterations / 4 + 1);
 }
 
-// solver.type = auto: a system below kAutoAmgUnknowns goes to CG-SSOR, a larger one to
-// CG-AMG, bit for bit (same iterations, same solution) as the solver it picked.
-TEST(fluid_ppe, auto_solver_picks_ssor_for_small_and_multigrid_for_large_systems) {
+// solver.type = auto: a system below kAutoAmgUnknowns goes to CG-SSOR, bit for bit, and is
+// never a probe.
+TEST(fluid_ppe, auto_solver_sends_small_systems_to_ssor) {
   const double l0 = 0.01;
-  for (const int side : {40, 80}) {  // 1 560 and 6 320 unknowns
-    Scene s = block(side, side, l0, 3);
-    PpeSystem sys = assemble(s, l0);
-    const bool large = sys.A.rows() >= kAutoAmgUnknowns;
-    ASSERT_EQ(large, side == 80) << sys.A.rows();
-    auto automatic = make_pressure_solver({SolverType::Auto, 1e-8, 10000});
-    auto expected = make_pressure_solver({large ? SolverType::CgAmg : SolverType::CgSsor, 1e-8, 10000});
+  Scene s = block(40, 40, l0, 3);  // 1 560 unknowns
+  PpeSystem sys = assemble(s, l0);
+  ASSERT_LT(sys.A.rows(), kAutoAmgUnknowns);
+  auto automatic = make_pressure_solver({SolverType::Auto, 1e-8, 10000});
+  auto ssor = make_pressure_solver({SolverType::CgSsor, 1e-8, 10000});
+  for (int k = 0; k < 3; ++k) {
     Eigen::VectorXd xa = Eigen::VectorXd::Zero(sys.A.rows()), xe = xa;
-    const SolveStats sa = automatic->solve(sys.A, sys.b, xa), se = expected->solve(sys.A, sys.b, xe);
+    const SolveStats sa = automatic->solve(sys.A, sys.b, xa), se = ssor->solve(sys.A, sys.b, xe);
     ASSERT_TRUE(sa.converged);
-    EXPECT_EQ(sa.iterations, se.iterations) << sys.A.rows() << " unknowns";
+    EXPECT_EQ(sa.solver, "cg-ssor");
+    EXPECT_FALSE(sa.probe);
+    EXPECT_EQ(sa.iterations, se.iterations);
     EXPECT_EQ(xa, xe);
   }
+  EXPECT_EQ(automatic->memory().choice, 0);  // small systems never probe
+}
+
+// Large systems: auto probes the first, taking the solution (bit for bit) and the iterations of
+// the solver that auto_prefers_amg names from the two solvers' iterations from the same warm
+// start; then that solver alone, until kAutoProbeEvery large systems since the probe. A square
+// block goes to CG-SSOR (62 against 25 iterations from zero), a deep narrow column, free only at
+// its top, to CG-AMG (144 against 28: SSOR's iterations grow with the distance in particles to
+// the free surface, the multigrid's hardly).
+TEST(fluid_ppe, auto_solver_probes_large_systems_and_keeps_the_cheaper_solver) {
+  struct Shape {
+    int nx, ny;
+    double l0;
+    const char* expected;
+  };
+  for (const Shape sh : {Shape{80, 80, 0.01, "cg-ssor"}, Shape{8, 600, 0.0016, "cg-amg"}}) {
+    Scene s = block(sh.nx, sh.ny, sh.l0, 3);
+    PpeSystem sys = assemble(s, sh.l0);
+    ASSERT_GE(sys.A.rows(), kAutoAmgUnknowns);
+    auto automatic = make_pressure_solver({SolverType::Auto, 1e-8, 10000});
+    auto ssor = make_pressure_solver({SolverType::CgSsor, 1e-8, 10000});
+    auto amg = make_pressure_solver({SolverType::CgAmg, 1e-8, 10000});
+    const Eigen::VectorXd start = Eigen::VectorXd::Zero(sys.A.rows());
+    Eigen::VectorXd xa = start, xs = start, xm = start;
+    const SolveStats sa = automatic->solve(sys.A, sys.b, xa);
+    const SolveStats ss = ssor->solve(sys.A, sys.b, xs), sm = amg->solve(sys.A, sys.b, xm);
+    ASSERT_TRUE(sa.converged && ss.converged && sm.converged);
+    const bool to_amg = auto_prefers_amg(ss.iterations, sm.iterations);
+    EXPECT_STREQ(to_amg ? "cg-amg" : "cg-ssor", sh.expected)
+        << sh.nx << " x " << sh.ny << ": cg-ssor " << ss.iterations << ", cg-amg " << sm.iterations << " iterations";
+    EXPECT_TRUE(sa.probe);
+    EXPECT_EQ(sa.solver, to_amg ? "cg-amg" : "cg-ssor");
+    EXPECT_EQ(sa.iterations, to_amg ? sm.iterations : ss.iterations);
+    EXPECT_EQ(xa, to_amg ? xm : xs);
+    EXPECT_EQ(automatic->memory().choice, to_amg ? 2 : 1);
+    EXPECT_EQ(automatic->memory().since_probe, 1);
+
+    // The next solves: the chosen solver alone, from any warm start (here half the solution).
+    PressureSolver& chosen = to_amg ? *amg : *ssor;
+    Eigen::VectorXd warm = 0.5 * xs;
+    for (int k = 2; k <= 3; ++k) {
+      Eigen::VectorXd xa2 = warm, xe2 = warm;
+      const SolveStats a2 = automatic->solve(sys.A, sys.b, xa2), e2 = chosen.solve(sys.A, sys.b, xe2);
+      EXPECT_FALSE(a2.probe);
+      EXPECT_EQ(a2.solver, chosen.name());
+      EXPECT_EQ(a2.iterations, e2.iterations);
+      EXPECT_EQ(xa2, xe2);
+      EXPECT_EQ(automatic->memory().since_probe, k);
+    }
+    // The count near its end (as a resumed run would restore it): one more solve without a
+    // probe, then kAutoProbeEvery large solves since the probe, and the next one probes again.
+    automatic->restore({automatic->memory().choice, kAutoProbeEvery - 1});
+    Eigen::VectorXd xa3 = warm;
+    EXPECT_FALSE(automatic->solve(sys.A, sys.b, xa3).probe);
+    EXPECT_EQ(automatic->memory().since_probe, kAutoProbeEvery);
+    xa3 = warm;
+    EXPECT_TRUE(automatic->solve(sys.A, sys.b, xa3).probe);
+    EXPECT_EQ(automatic->memory().since_probe, 1);
+
+    // A resumed run: a fresh auto given this one's memory solves as this one does, no probe.
+    auto resumed = make_pressure_solver({SolverType::Auto, 1e-8, 10000});
+    resumed->restore(automatic->memory());
+    Eigen::VectorXd xr = warm, xo = warm;
+    const SolveStats r = resumed->solve(sys.A, sys.b, xr), o = automatic->solve(sys.A, sys.b, xo);
+    EXPECT_FALSE(r.probe);
+    EXPECT_EQ(r.solver, o.solver);
+    EXPECT_EQ(xr, xo);
+  }
+}
+
+TEST(fluid_ppe, auto_solver_rejects_a_memory_no_solve_could_leave) {
+  auto automatic = make_pressure_solver({SolverType::Auto, 1e-8, 100});
+  for (const SolverMemory bad : {SolverMemory{3, 1}, SolverMemory{-1, 1}, SolverMemory{1, 0}, SolverMemory{0, 5},
+                                 SolverMemory{2, kAutoProbeEvery + 1}, SolverMemory{1, -2}})
+    EXPECT_THROW(automatic->restore(bad), std::invalid_argument) << bad.choice << " " << bad.since_probe;
+  EXPECT_NO_THROW(automatic->restore({2, kAutoProbeEvery}));
+  EXPECT_NO_THROW(automatic->restore({0, 0}));
+  // A fixed solver has no memory and ignores one (a run resumed with another solver.type).
+  auto ssor = make_pressure_solver({SolverType::CgSsor, 1e-8, 100});
+  EXPECT_NO_THROW(ssor->restore({2, 7}));
+  EXPECT_EQ(ssor->memory().choice, 0);
 }
 
 // A system large enough for the multigrid's hybrid sweeps (two row blocks on the fine level,

@@ -116,9 +116,10 @@ TEST(restart, fluid_dam_break_resumed_is_bit_identical) {
 // same bits: the solvers' reductions and the multigrid's hybrid sweeps are laid out by the
 // system's size, never by the thread count (a 4 mm dam break: ~5 300 pressure unknowns, above
 // the size where the solvers go parallel). A run stopped on two threads and resumed on one
-// ends the same as well.
+// ends the same as well. auto probes the first step's system (both solvers solve it) and keeps
+// the cheaper; the resumed run takes up its choice from the checkpoint instead of probing again.
 TEST(restart, results_do_not_depend_on_the_thread_count) {
-  for (const std::string solver : {"cg-jacobi", "cg-ssor", "cg-amg"}) {
+  for (const std::string solver : {"cg-jacobi", "cg-ssor", "cg-amg", "auto"}) {
     SCOPED_TRACE(solver);
     const std::string c = case_file("dam_break.toml").string() + " --quiet --set particles.spacing=0.004" +
                           " --set time.end=0.012 --set output.snapshot_interval=0.004 --set solver.type=" + solver;
@@ -126,11 +127,15 @@ TEST(restart, results_do_not_depend_on_the_thread_count) {
     ASSERT_EQ(run_scour("run " + c + " --threads 1 --out " + a.string()).code, 0);
     ASSERT_EQ(run_scour("run " + c + " --threads 2 --out " + b.string()).code, 0);
     expect_same_run(a, b);
-    if (solver == "cg-amg") {
-      const auto r = scratch("threads_resumed_" + solver);
+    const auto r = scratch("threads_resumed_" + solver);
+    if (solver == "cg-amg" || solver == "auto") {
       ASSERT_EQ(run_scour("run " + c + " --threads 2 --out " + r.string() + " --stop-at 0.006").code, 0);
       ASSERT_EQ(run_scour("run --resume " + r.string() + " --quiet --threads 1").code, 0);
       expect_same_run(a, r);
+    }
+    if (solver == "auto") {
+      for (const auto& dir : {a, b, r})
+        EXPECT_NE(slurp(dir / "summary.json").find("\"ppe_probes\": 1,"), std::string::npos) << dir;
     }
   }
 }

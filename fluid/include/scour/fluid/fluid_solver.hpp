@@ -97,6 +97,9 @@ class FluidSolver {
   // Consecutive non-converged PPE solves so far (restart state).
   int failed_solves() const { return failed_solves_; }
   void set_failed_solves(int n) { failed_solves_ = n; }
+  // The pressure solver's memory between solves (solver.type = auto: its choice; restart state).
+  SolverMemory solver_memory() const { return solver_->memory(); }
+  void set_solver_memory(const SolverMemory& m) { solver_->restore(m); }
   // A water particle with a grain in reach whose PND is at least this fraction solid is pore
   // water (mark_pore_water; GrainPhase::drain uses the same test). On a level bed a water
   // particle's PND is 0.37 solid, in a corner of bed or wall 0.6; in a grain deposit 0.7 and

@@ -8,10 +8,21 @@
 
 namespace scour::fluid {
 
-// Auto: CG-SSOR below kAutoAmgUnknowns unknowns, CG-AMG from there on (chosen per solve;
-// docs/performance.md "Pressure solver by size" has the measurements behind the threshold).
+// Auto: CG-SSOR below kAutoAmgUnknowns unknowns. From there on it probes: on the first such
+// system and then on every kAutoProbeEvery-th, CG-SSOR and CG-AMG both solve it from the same
+// warm start; the one that costs less by the iteration count (a CG-AMG iteration, its share of
+// the hierarchy's set-up included, costs kAutoAmgIterationCost CG-SSOR iterations) gives that
+// step's solution and solves the large systems until the next probe. The choice depends on
+// iteration counts only, never on timings, so a run gives the same bits on any thread count and
+// on any day; docs/performance.md ("The default") has the measurements behind the constants.
 enum class SolverType { CgIncompleteCholesky, CgJacobi, Cholmod, CgAmg, CgSsor, Auto };
 inline constexpr long kAutoAmgUnknowns = 4000;
+inline constexpr int kAutoProbeEvery = 200;
+inline constexpr double kAutoAmgIterationCost = 3.9;
+// Whether auto takes CG-AMG over CG-SSOR after a probe in which they took these iterations.
+inline bool auto_prefers_amg(int ssor_iterations, int amg_iterations) {
+  return ssor_iterations > kAutoAmgIterationCost * amg_iterations;
+}
 
 // The name of each type in case files (solver.type) and summaries, and back (nullopt for a
 // name that is none of them).
@@ -31,6 +42,18 @@ struct SolveStats {
   int iterations = 0;
   double residual = 0;  // relative
   bool converged = true;
+  // Auto: which solver gave the solution (solver_type_name), and whether this solve was a probe
+  // (both solved it; `iterations` are the chosen one's). Empty for the other solvers.
+  std::string_view solver{};
+  bool probe = false;
+};
+
+// What a solver keeps from one solve to the next that a resumed run must restore to go on bit
+// for bit: for auto, its choice for large systems (0 = none yet, 1 = CG-SSOR, 2 = CG-AMG) and
+// the large systems solved since its last probe. Zero for the other solvers.
+struct SolverMemory {
+  int choice = 0;
+  int since_probe = 0;
 };
 
 class PressureSolver {
@@ -39,6 +62,10 @@ class PressureSolver {
   // Solves A x = b; x holds the warm start on entry (iterative solvers) and the result on exit.
   virtual SolveStats solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;
   virtual std::string_view name() const = 0;
+  virtual SolverMemory memory() const { return {}; }
+  // Takes up a memory left by memory() (a solver without one ignores it: a run resumed with
+  // another solver.type). Throws std::invalid_argument for one no solve could have left.
+  virtual void restore(const SolverMemory&) {}
 };
 
 std::unique_ptr<PressureSolver> make_pressure_solver(const SolverParams& p);
