@@ -9,8 +9,9 @@ pickup and in dem mode to 0.2 s, the erodible dam break to 0.3 s, the dam break 
 with `accurate`, with `hl` + `hs-ecs` + gradient correction and with the `mixed` source, and
 the settling grain to 0.2 s, each on the executable's default threads. Every dataset of
 checkpoint.h5 is compared byte for byte except the timing ones (wall seconds, phase seconds,
-the thread count). Prints one line per case (SAME, or DIFF and the first differing datasets)
-and exits 1 if any case differs or fails to run, 0 if all are the same. Run directories go to
+the thread count). A dataset only in NEW's checkpoint (restart state a newer build adds) is
+listed but not a difference; one only in OLD's is. Prints one line per case (SAME, or DIFF and
+the first differing datasets) and exits 1 if any case differs or fails to run, 0 if all are the same. Run directories go to
 DIR/old_CASE and DIR/new_CASE (default out/same_bits; replaced on each run).
 """
 import argparse
@@ -49,8 +50,9 @@ def run(exe, case, sets, out):
     return r.returncode, (r.stderr.strip().splitlines() or [""])[-1]
 
 
-def differing(a_path, b_path):
-    """Names of the datasets that differ (or exist in one file only), and how many were compared."""
+def differing(a_path, b_path, added=None):
+    """Names of the datasets that differ (or exist in one file only), and how many were compared.
+    With a list `added`, a dataset only in b (state a newer build adds) goes there instead."""
     bad, count = [], 0
     with h5py.File(a_path, "r") as a, h5py.File(b_path, "r") as b:
         def walk(ga, gb, prefix):
@@ -59,7 +61,9 @@ def differing(a_path, b_path):
                 name = prefix + k
                 if any(s in k for s in SKIP):
                     continue
-                if k not in ga or k not in gb:
+                if k not in ga and added is not None:
+                    added.append(name)
+                elif k not in ga or k not in gb:
                     bad.append(name + " (in one file only)")
                 elif isinstance(ga[k], h5py.Group):
                     walk(ga[k], gb[k], name + "/")
@@ -93,9 +97,11 @@ def main():
             all_same = False
             print(f"{name}: RUN FAILED ({'; '.join(failed)})")
             continue
-        bad, count = differing(out / f"old_{name}" / "checkpoint.h5", out / f"new_{name}" / "checkpoint.h5")
+        added = []
+        bad, count = differing(out / f"old_{name}" / "checkpoint.h5", out / f"new_{name}" / "checkpoint.h5", added)
         all_same = all_same and not bad
-        print(f"{name}: " + ("SAME" if not bad else "DIFF " + ", ".join(bad[:6])) + f" ({count} datasets)")
+        print(f"{name}: " + ("SAME" if not bad else "DIFF " + ", ".join(bad[:6])) + f" ({count} datasets"
+              + (f"; only in NEW, not compared: {', '.join(added)}" if added else "") + ")")
     return 0 if all_same else 1
 
 
