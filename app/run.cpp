@@ -189,11 +189,9 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   // Checkpoints never clip a step (the run is the same with or without them).
   OutputClock checkpoint_clock(c.output.checkpoint_interval > 0 ? c.output.checkpoint_interval : 1.0, c.time_end, eps);
   long total_iterations = 0;
-  // Pressure solves by the solver that gave them (auto: the one it chose), and auto's probes.
-  const fluid::SolverType kConcrete[] = {fluid::SolverType::CgIncompleteCholesky, fluid::SolverType::CgJacobi,
-                                         fluid::SolverType::Cholmod, fluid::SolverType::CgAmg,
-                                         fluid::SolverType::CgSsor};
-  long ppe_solves[std::size(kConcrete)] = {};
+  // Pressure solves by the solver that gave them (auto: the one it chose), in SolverType
+  // order, and auto's probes.
+  long ppe_solves[fluid::kConcreteSolverTypes] = {};
   long ppe_probes = 0;
   const std::string_view configured_solver = fluid::solver_type_name(c.fluid.solver.type);
   double particle_steps = 0;  // ∑ over steps of the particle count (the count changes in open cases)
@@ -206,7 +204,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
     checkpoint_clock.set_index(resume->integer("out.checkpoint_clock"));
     total_iterations = resume->integer("out.total_iterations");
     if (resume->i64.count("out.ppe_solves")) {
-      const auto& v = resume->i64_at("out.ppe_solves", std::size(kConcrete));
+      const auto& v = resume->i64_at("out.ppe_solves", fluid::kConcreteSolverTypes);
       std::copy(v.begin(), v.end(), ppe_solves);
       ppe_probes = resume->integer("out.ppe_probes");
     }
@@ -277,8 +275,8 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
       particle_steps += static_cast<double>(sim.particles().size());
       total_iterations += last.solve.iterations;
       if (last.unknowns > 0) {
-        const std::string_view used = last.solve.solver.empty() ? configured_solver : last.solve.solver;
-        for (std::size_t k = 0; k < std::size(kConcrete); ++k) ppe_solves[k] += used == fluid::solver_type_name(kConcrete[k]);
+        const auto used = fluid::solver_type_from_name(last.solve.solver.empty() ? configured_solver : last.solve.solver);
+        if (used && *used != fluid::SolverType::Auto) ++ppe_solves[static_cast<std::size_t>(*used)];
         ppe_probes += last.solve.probe;
       }
       ++dt_limits[fluid::to_string(sim.last_dt_limit())];
@@ -329,8 +327,9 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   io::JsonObject limits;
   for (const auto& [k, v] : dt_limits) limits.set(k, v);
   io::JsonObject ppe_solves_json;
-  for (std::size_t k = 0; k < std::size(kConcrete); ++k)
-    if (ppe_solves[k] > 0) ppe_solves_json.set(std::string(fluid::solver_type_name(kConcrete[k])), ppe_solves[k]);
+  for (std::size_t k = 0; k < fluid::kConcreteSolverTypes; ++k)
+    if (ppe_solves[k] > 0)
+      ppe_solves_json.set(std::string(fluid::solver_type_name(static_cast<fluid::SolverType>(k))), ppe_solves[k]);
   io::JsonObject s;
   s.set("case", c.name)
       .set("case_file", c.file.string())

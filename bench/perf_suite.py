@@ -407,9 +407,8 @@ def main():
                                                           "(default cg-jacobi,cg-ssor,cg-amg)")
     a = ap.parse_args()
     a.scaling_solvers = [v for v in a.scaling_solvers.split(",") if v]
-    known = {"cg-jacobi", "cg-ssor", "cg-ic", "cholmod", "cg-amg", "auto"}
-    if any(v not in known for v in a.scaling_solvers):
-        ap.error("--scaling-solvers: choose from " + ",".join(sorted(known)))
+    if any(v not in SOLVERS for v in a.scaling_solvers):
+        ap.error("--scaling-solvers: choose from " + ",".join(SOLVERS))
     try:
         a.scaling_l0 = [float(v) for v in a.scaling_l0.split(",") if v]
     except ValueError:

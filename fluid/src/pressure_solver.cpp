@@ -210,9 +210,9 @@ class AutoSolver final : public PressureSolver {
     trial_ = x;
     const SolveStats ss = small_.solve(A, b, trial_);
     const SolveStats sa = large_.solve(A, b, x);
-    // CG-SSOR unless CG-AMG converged and costs less; where neither converged, CG-AMG's result
-    // (what auto gave large systems before it probed).
-    const bool amg = sa.converged ? !ss.converged || auto_prefers_amg(ss.iterations, sa.iterations) : !ss.converged;
+    // Both converged: the cheaper. Otherwise CG-SSOR if it alone converged, else CG-AMG's
+    // result (what auto gave large systems before it probed).
+    const bool amg = ss.converged && sa.converged ? auto_prefers_amg(ss.iterations, sa.iterations) : !ss.converged;
     choice_ = amg ? 2 : 1;
     since_probe_ = 1;
     SolveStats out = amg ? named(sa, large_) : named(ss, small_);

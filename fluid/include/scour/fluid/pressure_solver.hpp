@@ -2,6 +2,7 @@
 // Linear solvers for the pressure Poisson equation behind one interface (DESIGN.md).
 #include "scour/fluid/ppe.hpp"
 
+#include <cstddef>
 #include <memory>
 #include <optional>
 #include <string_view>
@@ -15,7 +16,10 @@ namespace scour::fluid {
 // step's solution and solves the large systems until the next probe. The choice depends on
 // iteration counts only, never on timings, so a run gives the same bits on any thread count and
 // on any day; docs/performance.md ("The default") has the measurements behind the constants.
+// Auto stays last: the solvers that solve are the types before it (summary counts and
+// checkpoints index them in this order).
 enum class SolverType { CgIncompleteCholesky, CgJacobi, Cholmod, CgAmg, CgSsor, Auto };
+inline constexpr std::size_t kConcreteSolverTypes = static_cast<std::size_t>(SolverType::Auto);
 inline constexpr long kAutoAmgUnknowns = 4000;
 inline constexpr int kAutoProbeEvery = 200;
 inline constexpr double kAutoAmgIterationCost = 3.9;
