@@ -2,7 +2,7 @@
 """Do two scour builds give the same results, bit for bit? Runs eight short cases with each
 and compares their final checkpoints.
 
-    /usr/bin/python3 bench/same_bits.py OLD_EXE NEW_EXE [--out DIR] [--jobs 2]
+    /usr/bin/python3 bench/same_bits.py OLD_EXE NEW_EXE [--out DIR] [--jobs 2] [--new-set key=value ...]
 
 The cases (docs/performance.md, "Same bits"): the backfill (dem) to 0.3 s, the seawall in
 pickup and in dem mode to 0.2 s, the erodible dam break to 0.3 s, the dam break to 0.15 s
@@ -12,7 +12,9 @@ checkpoint.h5 is compared byte for byte except the timing ones (wall seconds, ph
 the thread count). A dataset only in NEW's checkpoint (restart state a newer build adds) is
 listed but not a difference; one only in OLD's is. Prints one line per case (SAME, or DIFF and
 the first differing datasets) and exits 1 if any case differs or fails to run, 0 if all are the same. Run directories go to
-DIR/old_CASE and DIR/new_CASE (default out/same_bits; replaced on each run).
+DIR/old_CASE and DIR/new_CASE (default out/same_bits; replaced on each run). `--new-set` adds
+a case key to NEW's runs only (a new option set to reproduce the old behaviour, say); the
+case text stored in the checkpoint is then not compared.
 """
 import argparse
 import pathlib
@@ -50,7 +52,7 @@ def run(exe, case, sets, out):
     return r.returncode, (r.stderr.strip().splitlines() or [""])[-1]
 
 
-def differing(a_path, b_path, added=None):
+def differing(a_path, b_path, added=None, ignore=()):
     """Names of the datasets that differ (or exist in one file only), and how many were compared.
     With a list `added`, a dataset only in b (state a newer build adds) goes there instead."""
     bad, count = [], 0
@@ -59,7 +61,7 @@ def differing(a_path, b_path, added=None):
             nonlocal count
             for k in sorted(set(ga.keys()) | set(gb.keys())):
                 name = prefix + k
-                if any(s in k for s in SKIP):
+                if any(s in k for s in SKIP) or name in ignore:
                     continue
                 if k not in ga and added is not None:
                     added.append(name)
@@ -82,10 +84,12 @@ def main():
     ap.add_argument("new")
     ap.add_argument("--out", default=str(ROOT / "out" / "same_bits"))
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--new-set", action="append", default=[], help="key=value for NEW's runs only")
     a = ap.parse_args()
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = [(tag, exe, name, case, sets) for name, case, sets in CASES for tag, exe in (("old", a.old), ("new", a.new))]
+    jobs = [(tag, exe, name, case, sets + (a.new_set if tag == "new" else []))
+            for name, case, sets in CASES for tag, exe in (("old", a.old), ("new", a.new))]
     with ThreadPoolExecutor(max_workers=max(1, a.jobs)) as pool:
         results = list(pool.map(lambda j: run(j[1], j[3], j[4], out / f"{j[0]}_{j[2]}"), jobs))
     status = {(j[0], j[2]): r for j, r in zip(jobs, results)}
@@ -98,7 +102,9 @@ def main():
             print(f"{name}: RUN FAILED ({'; '.join(failed)})")
             continue
         added = []
-        bad, count = differing(out / f"old_{name}" / "checkpoint.h5", out / f"new_{name}" / "checkpoint.h5", added)
+        # (with --new-set the case text differs by the added keys)
+        bad, count = differing(out / f"old_{name}" / "checkpoint.h5", out / f"new_{name}" / "checkpoint.h5", added,
+                               ignore=("text/case",) if a.new_set else ())
         all_same = all_same and not bad
         print(f"{name}: " + ("SAME" if not bad else "DIFF " + ", ".join(bad[:6])) + f" ({count} datasets"
               + (f"; only in NEW, not compared: {', '.join(added)}" if added else "") + ")")

@@ -260,6 +260,20 @@ void NeighbourGrid<D>::cell_order(std::span<const Vec<D>> x, std::vector<int>& o
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return order_key_[a] < order_key_[b]; });
 }
 
+template <int D>
+void NeighbourGrid<D>::slice_order(std::span<const Vec<D>> x, double width, std::vector<int>& order) const {
+  if (!(width > 0)) throw std::invalid_argument("neighbour grid: slice width must be positive");
+  int axis = 0;
+  for (int a = 1; a < D; ++a)
+    if (dims_[a] > dims_[axis]) axis = a;
+  const std::size_t n = x.size();
+  order_key_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) order_key_[i] = static_cast<long>(std::floor((x[i][axis] - lo_[axis]) / width));
+  order.resize(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return order_key_[a] < order_key_[b]; });
+}
+
 template class NeighbourGrid<2>;
 template class NeighbourGrid<3>;
 

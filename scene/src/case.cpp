@@ -441,6 +441,8 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   sc.shifting_max = f.number_or("shifting_max", sc.shifting_max);
   c.fluid.skin = f.number("neighbour_skin");
   c.fluid.skip_inactive = f.boolean("skip_inactive");
+  // (the key table has already checked the name)
+  c.fluid.store_order = f.string("store_order") == "cells" ? fluid::StoreOrder::Cells : fluid::StoreOrder::Slices;
   c.fluid.scheme = sc;
 
   Scope s = root.section("solver");

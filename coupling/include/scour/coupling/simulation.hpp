@@ -22,7 +22,7 @@ enum class SedimentMode { Pickup, Dem };
 struct SimulationConfig {
   fluid::FluidParams fluid;
   std::vector<ProbeSpec> probes;
-  int reorder_interval = 25;  // steps between cell-order sorts of the particle store
+  int reorder_interval = 25;  // steps between sorts of the particle store (FluidSolver::store_order)
   bool erosion_enabled = true;  // false: the movable bed stays put (a fixed bed, still measured)
   // s: the pick-up rules neither sample nor fire before this time (the start-up transient of
   // water released at rest on a lattice is not flow; erosion.start_time)

@@ -15,6 +15,9 @@
 
 namespace scour::fluid {
 
+// How the particle store is sorted every few steps (FluidSolver::store_order).
+enum class StoreOrder { Slices, Cells };
+
 struct FluidParams {
   double spacing = 0.01;           // l0 (m)
   double density = 1000.0;         // water (kg/m³)
@@ -41,6 +44,7 @@ struct FluidParams {
   // ((re_lap + skin) l0 each) are left out of the step's neighbour grid and every operator:
   // they cannot touch the flow in this step. Their PND reads 0 and their pressure 0.
   bool skip_inactive = false;       // consecutive non-converged PPE solves that stop the run
+  StoreOrder store_order = StoreOrder::Slices;  // how the store is sorted every few steps (store_order())
   void validate() const;           // throws std::invalid_argument naming the parameter
 };
 
@@ -87,6 +91,18 @@ class FluidSolver {
   const LatticeReference& ref_pnd() const { return ref_pnd_; }
   const LatticeReference& ref_lap() const { return ref_lap_; }
   const NeighbourGrid<D>& grid() const { return grid_; }
+  // The order to sort the particle store into (Simulation does, every few steps): Slices, in
+  // slices of kStoreSlice l0 across the longest side of the grid's box, so that the PPE rows
+  // come in the order of a line sweeping the flow, which cg-ssor's sweeps converge best in
+  // (44.6 -> 38.7 iterations a step on the 5 mm dam break, docs/performance.md); Cells, by
+  // neighbour-grid cell (before 2026-12-21).
+  void store_order(std::span<const Vec<D>> x, std::vector<int>& order) const {
+    if (params_.store_order == StoreOrder::Cells)
+      grid_.cell_order(x, order);
+    else
+      grid_.slice_order(x, kStoreSlice * params_.spacing, order);
+  }
+  static constexpr double kStoreSlice = 0.25;
   const PhaseTimes& times() const { return times_; }
   // Rebuilds the neighbour list at the current positions (also used by probes and erosion).
   void rebuild_neighbours(const Particles<D>& p);
