@@ -107,7 +107,7 @@ fluid::StepReport Simulation<D>::step(double t_stop) {
     // Cell order of the current positions: neighbours sit close in memory. After a restart,
     // the order saved with the checkpoint (the cells of an unbounded domain follow the
     // particles' bounding box at the last build, which the restart does not repeat).
-    if (!restored_order_) fluid_.store_order(p_.position, order_);
+    if (!restored_order_) fluid_.store_order(p_, order_);
     if (order_.size() == p_.size()) p_.permute(order_, scratch_);
   }
   restored_order_ = false;
@@ -296,7 +296,7 @@ void Simulation<D>::save(io::Archive& a) const {
   a.put_int("fluid.solver_since_probe", mem.since_probe);
   // The next step may reorder the store into the order of the last neighbour build (FluidSolver::store_order; dataset named for the cell order it held first).
   std::vector<int> order;
-  fluid_.store_order(p_.position, order);
+  fluid_.store_order(p_, order);
   a.put_int<int>("sim.cell_order", order);
 
   put_vectors<D>(a, "particles.position", p_.position);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace scour::fluid {
@@ -488,6 +489,30 @@ void FluidSolver<D>::mark_pore_water(const Particles<D>& p) {
     }
     pore_[i] = grain && solid >= kPoreSolidFraction * all;
   }
+}
+
+template <int D>
+void FluidSolver<D>::store_order(const Particles<D>& p, std::vector<int>& order) const {
+  if (params_.store_order == StoreOrder::Cells) {
+    grid_.cell_order(p.position, order);
+    return;
+  }
+  Vec<D> lo = Vec<D>::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  bool water = false;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.kind[i] == Kind::Water) {
+      lo = lo.cwiseMin(p.position[i]);
+      hi = hi.cwiseMax(p.position[i]);
+      water = true;
+    }
+  if (!water)
+    for (const auto& x : p.position) {
+      lo = lo.cwiseMin(x);
+      hi = hi.cwiseMax(x);
+    }
+  int axis = 0;
+  if (p.size() > 0) (hi - lo).maxCoeff(&axis);
+  grid_.slice_order(p.position, axis, kStoreSlice * params_.spacing, order);
 }
 
 template <int D>

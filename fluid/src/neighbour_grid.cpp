@@ -157,9 +157,11 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   short_count_.assign(n, 0);
   row_at_.resize(n);
   // Sorted rows: the PPE matrix then needs no per-row sort, and memory is walked forward.
-  // Insertion sort: the store is kept in cell order (cell_order), and the cells are scanned
-  // in increasing index, so a row comes out nearly sorted and this is about one pass
-  // (std::sort took 2.7 % of a 5 mm dam-break run in perf).
+  // Insertion sort: with the store in cell order (cell_order) the cells are scanned in
+  // increasing index, so a row comes out nearly sorted and this is about one pass (std::sort
+  // took 2.7 % of a 5 mm dam-break run in perf); in slice order (slice_order) a row's three
+  // runs overlap in index, which costs more moves (docs/performance.md, "The store sorted in
+  // slices").
   auto sort_row = [](int* row, int len) {
     for (int a = 1; a < len; ++a) {
       const int v = row[a];
@@ -184,9 +186,13 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
     std::vector<int>& arena = arena_[tid];
     std::vector<int>& short_arena = short_arena_[tid];
     std::size_t used = 0, short_used = 0;
+    // Rows in cell order (sorted_), not store order: consecutive particles then scan the same
+    // cells, which stay in the first-level cache whatever order the store is in (in slice
+    // order, FluidSolver::store_order, consecutive particles sit in different cells). Where a
+    // row is written does not change what it holds.
 #pragma omp for schedule(static, kParticleChunk)
-    for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(n); ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
+    for (std::ptrdiff_t ss = 0; ss < static_cast<std::ptrdiff_t>(sorted_.size()); ++ss) {
+      const auto i = static_cast<std::size_t>(sorted_[static_cast<std::size_t>(ss)]);
       if (rowless(i)) continue;
       std::size_t candidates = 0;
       for_each_run(i, [&](int lo, int hi) { candidates += static_cast<std::size_t>(hi - lo); });
@@ -261,11 +267,9 @@ void NeighbourGrid<D>::cell_order(std::span<const Vec<D>> x, std::vector<int>& o
 }
 
 template <int D>
-void NeighbourGrid<D>::slice_order(std::span<const Vec<D>> x, double width, std::vector<int>& order) const {
+void NeighbourGrid<D>::slice_order(std::span<const Vec<D>> x, int axis, double width, std::vector<int>& order) const {
   if (!(width > 0)) throw std::invalid_argument("neighbour grid: slice width must be positive");
-  int axis = 0;
-  for (int a = 1; a < D; ++a)
-    if (dims_[a] > dims_[axis]) axis = a;
+  if (axis < 0 || axis >= D) throw std::invalid_argument("neighbour grid: slice axis out of range");
   const std::size_t n = x.size();
   order_key_.resize(n);
   for (std::size_t i = 0; i < n; ++i) order_key_[i] = static_cast<long>(std::floor((x[i][axis] - lo_[axis]) / width));

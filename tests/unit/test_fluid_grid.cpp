@@ -77,19 +77,19 @@ TEST(fluid_grid, cell_order_is_a_permutation_sorted_by_cell) {
   EXPECT_EQ(order, (std::vector<int>{0, 2, 1}));
 }
 
-TEST(fluid_grid, slice_order_sorts_across_the_longest_side) {
+TEST(fluid_grid, slice_order_sorts_by_slices_across_an_axis) {
   std::vector<Vec<2>> x{Vec<2>(0.9, 0.1), Vec<2>(0.05, 0.4), Vec<2>(0.05, 0.0), Vec<2>(0.5, 0.2)};
   NeighbourGrid<2> g;
   std::vector<int> order;
-  // A wide box: slices across x, 0.1 thick (0.9 -> 9, 0.05 -> 0, 0.5 -> 5); 1 before 2 (a tie).
-  g.build(std::span<const Vec<2>>(x), 0.1, Vec<2>::Zero(), Vec<2>(1.0, 0.5));
-  g.slice_order(x, 0.1, order);
+  g.build(std::span<const Vec<2>>(x), 0.1, Vec<2>::Zero(), Vec<2>(1.0, 1.0));
+  // Across x, 0.1 thick (0.9 -> 9, 0.05 -> 0, 0.5 -> 5); 1 before 2 (a tie keeps index order).
+  g.slice_order(x, 0, 0.1, order);
   EXPECT_EQ(order, (std::vector<int>{1, 2, 3, 0}));
-  // A tall box: slices across y (0.1 -> 1, 0.4 -> 4, 0.0 -> 0, 0.2 -> 2).
-  g.build(std::span<const Vec<2>>(x), 0.1, Vec<2>::Zero(), Vec<2>(0.5, 1.0));
-  g.slice_order(x, 0.1, order);
+  // Across y (0.1 -> 1, 0.4 -> 4, 0.0 -> 0, 0.2 -> 2).
+  g.slice_order(x, 1, 0.1, order);
   EXPECT_EQ(order, (std::vector<int>{2, 0, 3, 1}));
-  EXPECT_THROW(g.slice_order(x, 0.0, order), std::invalid_argument);
+  EXPECT_THROW(g.slice_order(x, 0, 0.0, order), std::invalid_argument);
+  EXPECT_THROW(g.slice_order(x, 2, 0.1, order), std::invalid_argument);
 }
 
 TEST(fluid_grid, rowless_particles_are_neighbours_without_a_row) {

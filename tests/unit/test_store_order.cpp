@@ -9,6 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+
 using namespace scour::fluid;
 
 namespace {
@@ -48,7 +51,7 @@ RunStats dam_break(StoreOrder order) {
   double t = 0;
   for (int s = 0; s < 300; ++s) {
     if (s > 0 && s % 25 == 0) {
-      solver.store_order(p.position, perm);
+      solver.store_order(p, perm);
       p.permute(perm, scratch);
     }
     const double dt = solver.stable_dt(p).first;
@@ -63,6 +66,33 @@ RunStats dam_break(StoreOrder order) {
 }
 
 }  // namespace
+
+// Slices across the longest side of the water, not of the tank: the 0.2 m x 0.4 m column in
+// the 1 m x 0.6 m tank is sorted by height, a layer along the floor by x.
+TEST(store_order, slices_run_across_the_longest_side_of_the_water) {
+  for (const bool layer : {false, true}) {
+    std::string text = kCase;
+    if (layer) text.replace(text.find("max = [0.2, 0.4]"), 16, "max = [1.0, 0.1]");
+    const scour::scene::Case c = scour::scene::load_case_text(text, "store_order.toml");
+    const Particles<2> p = scour::scene::build_particles<2>(c);
+    FluidSolver<2> solver{c.fluid};
+    solver.rebuild_neighbours(p);
+    std::vector<int> order;
+    solver.store_order(p, order);
+    ASSERT_EQ(order.size(), p.size());
+    const int axis = layer ? 0 : 1;
+    const double h = FluidSolver<2>::kStoreSlice * c.fluid.spacing;
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      const double a = p.position[static_cast<std::size_t>(order[k - 1])][axis];
+      const double b = p.position[static_cast<std::size_t>(order[k])][axis];
+      // In slices h thick: no particle comes after one more than a slice above it.
+      ASSERT_LT(a, b + h) << (layer ? "layer" : "column") << ", entry " << k;
+    }
+    std::vector<int> sorted = order;
+    std::sort(sorted.begin(), sorted.end());
+    for (std::size_t k = 0; k < sorted.size(); ++k) ASSERT_EQ(sorted[k], static_cast<int>(k)) << "not a permutation";
+  }
+}
 
 TEST(store_order, cg_ssor_needs_fewer_iterations_in_slice_order) {
   const RunStats slices = dam_break(StoreOrder::Slices), cells = dam_break(StoreOrder::Cells);

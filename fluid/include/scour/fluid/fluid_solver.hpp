@@ -92,16 +92,11 @@ class FluidSolver {
   const LatticeReference& ref_lap() const { return ref_lap_; }
   const NeighbourGrid<D>& grid() const { return grid_; }
   // The order to sort the particle store into (Simulation does, every few steps): Slices, in
-  // slices of kStoreSlice l0 across the longest side of the grid's box, so that the PPE rows
-  // come in the order of a line sweeping the flow, which cg-ssor's sweeps converge best in
-  // (44.6 -> 38.7 iterations a step on the 5 mm dam break, docs/performance.md); Cells, by
-  // neighbour-grid cell (before 2026-12-21).
-  void store_order(std::span<const Vec<D>> x, std::vector<int>& order) const {
-    if (params_.store_order == StoreOrder::Cells)
-      grid_.cell_order(x, order);
-    else
-      grid_.slice_order(x, kStoreSlice * params_.spacing, order);
-  }
+  // slices of kStoreSlice l0 across the longest side of the water's bounding box (of all
+  // particles' without water), so that the PPE rows come in the order of a line sweeping the
+  // flow, which cg-ssor's sweeps converge best in (docs/performance.md, "The store sorted in
+  // slices"); Cells, by neighbour-grid cell (before 2026-12-21).
+  void store_order(const Particles<D>& p, std::vector<int>& order) const;
   static constexpr double kStoreSlice = 0.25;
   const PhaseTimes& times() const { return times_; }
   // Rebuilds the neighbour list at the current positions (also used by probes and erosion).

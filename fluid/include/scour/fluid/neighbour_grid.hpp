@@ -50,9 +50,9 @@ class NeighbourGrid {
   // (for cache-friendly reordering of the store); ties keep index order. The positions, not
   // those of the last build: the list may be older than the step (FluidSolver reuses it).
   void cell_order(std::span<const Vec<D>> x, std::vector<int>& order) const;
-  // Indices of the positions x ordered by slices `width` thick across the longest side of this
-  // grid's box (the first such axis on a tie); ties keep index order. FluidSolver::store_order.
-  void slice_order(std::span<const Vec<D>> x, double width, std::vector<int>& order) const;
+  // Indices of the positions x ordered by slices `width` thick across `axis` (0 = x), the
+  // slices counted from this grid's lower corner; ties keep index order. FluidSolver::store_order.
+  void slice_order(std::span<const Vec<D>> x, int axis, double width, std::vector<int>& order) const;
 
  private:
   long cell_of(const Vec<D>& x) const;
