@@ -104,9 +104,9 @@ void Simulation<D>::move_grains(double dt) {
 template <int D>
 fluid::StepReport Simulation<D>::step(double t_stop) {
   if (cfg_.reorder_interval > 0 && steps_ % cfg_.reorder_interval == 0 && steps_ > 0) {
-    // Cell order of the current positions: neighbours sit close in memory. After a restart,
-    // the order saved with the checkpoint (the cells of an unbounded domain follow the
-    // particles' bounding box at the last build, which the restart does not repeat).
+    // FluidSolver::store_order of the current positions. After a restart, the order saved with
+    // the checkpoint (the cells and slices of an unbounded domain follow the particles'
+    // bounding box at the last build, which the restart does not repeat).
     if (!restored_order_) fluid_.store_order(p_, order_);
     if (order_.size() == p_.size()) p_.permute(order_, scratch_);
   }
@@ -294,7 +294,8 @@ void Simulation<D>::save(io::Archive& a) const {
   const fluid::SolverMemory mem = fluid_.solver_memory();
   a.put_int("fluid.solver_choice", mem.choice);
   a.put_int("fluid.solver_since_probe", mem.since_probe);
-  // The next step may reorder the store into the order of the last neighbour build (FluidSolver::store_order; dataset named for the cell order it held first).
+  // The order the next sort of the store would use (FluidSolver::store_order; the dataset is
+  // named for the cell order, the only one when it was added).
   std::vector<int> order;
   fluid_.store_order(p_, order);
   a.put_int<int>("sim.cell_order", order);

@@ -257,25 +257,26 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
 }
 
 template <int D>
-void NeighbourGrid<D>::cell_order(std::span<const Vec<D>> x, std::vector<int>& order) const {
-  const std::size_t n = x.size();
-  order_key_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order_key_[i] = cell_of(x[i]);
-  order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
+void NeighbourGrid<D>::order_by_key(std::vector<int>& order) const {
+  order.resize(order_key_.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return order_key_[a] < order_key_[b]; });
+}
+
+template <int D>
+void NeighbourGrid<D>::cell_order(std::span<const Vec<D>> x, std::vector<int>& order) const {
+  order_key_.resize(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) order_key_[i] = cell_of(x[i]);
+  order_by_key(order);
 }
 
 template <int D>
 void NeighbourGrid<D>::slice_order(std::span<const Vec<D>> x, int axis, double width, std::vector<int>& order) const {
   if (!(width > 0)) throw std::invalid_argument("neighbour grid: slice width must be positive");
   if (axis < 0 || axis >= D) throw std::invalid_argument("neighbour grid: slice axis out of range");
-  const std::size_t n = x.size();
-  order_key_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order_key_[i] = static_cast<long>(std::floor((x[i][axis] - lo_[axis]) / width));
-  order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return order_key_[a] < order_key_[b]; });
+  order_key_.resize(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) order_key_[i] = static_cast<long>(std::floor((x[i][axis] - lo_[axis]) / width));
+  order_by_key(order);
 }
 
 template class NeighbourGrid<2>;

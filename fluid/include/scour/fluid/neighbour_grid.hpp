@@ -61,7 +61,9 @@ class NeighbourGrid {
   Vec<D> lo_ = Vec<D>::Zero();
   Eigen::Matrix<long, D, 1> dims_ = Eigen::Matrix<long, D, 1>::Ones();
   std::vector<long> cell_;        // cell of each particle
-  mutable std::vector<long> order_key_;  // cell_order's scratch (no allocation once sized)
+  mutable std::vector<long> order_key_;  // cell_order's and slice_order's keys (no allocation once sized)
+  // order = 0 .. n-1 stably sorted by order_key_.
+  void order_by_key(std::vector<int>& order) const;
   std::vector<int> cell_start_;   // counting-sort buckets (size cells + 1)
   std::vector<int> sorted_;       // particles by cell
   std::vector<Vec<D>> sorted_x_;  // their positions, in the same order (contiguous for the distance scans)
