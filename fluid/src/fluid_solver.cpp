@@ -134,6 +134,11 @@ void FluidSolver<D>::build_grid(const Particles<D>& p, bool skip_inactive) {
   no_row_.resize(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) no_row_[i] = p.kind[i] == Kind::Dummy;
   last_inactive_ = 0;
+  // In slice order the grid's runs go across the slices (NeighbourGrid::set_run_axis): the
+  // axis after the one the store is sorted across now, by the same rule as store_order. (Only
+  // the cost of the build depends on it; if the water's longest side changed since the last
+  // sort, the next sort follows.)
+  grid_.set_run_axis(params_.store_order == StoreOrder::Slices ? (slice_axis(p) + 1) % D : 0);
   if (skip_inactive) {
     // Cells (of the grid's size) holding a particle the flow moves; a fixed particle is kept
     // if such a cell lies within two cells of its own: its fluid neighbours are within one
@@ -492,11 +497,7 @@ void FluidSolver<D>::mark_pore_water(const Particles<D>& p) {
 }
 
 template <int D>
-void FluidSolver<D>::store_order(const Particles<D>& p, std::vector<int>& order) const {
-  if (params_.store_order == StoreOrder::Cells) {
-    grid_.cell_order(p.position, order);
-    return;
-  }
+int FluidSolver<D>::slice_axis(const Particles<D>& p) {
   Vec<D> lo = Vec<D>::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   bool water = false;
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -512,7 +513,16 @@ void FluidSolver<D>::store_order(const Particles<D>& p, std::vector<int>& order)
     }
   int axis = 0;
   if (p.size() > 0) (hi - lo).maxCoeff(&axis);
-  grid_.slice_order(p.position, axis, kStoreSlice * params_.spacing, order);
+  return axis;
+}
+
+template <int D>
+void FluidSolver<D>::store_order(const Particles<D>& p, std::vector<int>& order) const {
+  if (params_.store_order == StoreOrder::Cells) {
+    grid_.cell_order(p.position, order);
+    return;
+  }
+  grid_.slice_order(p.position, slice_axis(p), kStoreSlice * params_.spacing, order);
 }
 
 template <int D>

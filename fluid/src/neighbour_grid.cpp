@@ -81,13 +81,29 @@ void NeighbourGrid<D>::set_vector_scan(bool on) {
 }
 
 template <int D>
-long NeighbourGrid<D>::cell_of(const Vec<D>& x) const {
+void NeighbourGrid<D>::set_run_axis(int axis) {
+  if (axis < 0 || axis >= D) throw std::invalid_argument("neighbour grid: run axis out of range");
+  run_axis_ = axis;
+}
+
+template <int D>
+std::array<int, D> NeighbourGrid<D>::axes_from(int first) {
+  std::array<int, D> axes{};
+  axes[0] = first;
+  for (int a = 0, k = 1; a < D; ++a)
+    if (a != first) axes[static_cast<std::size_t>(k++)] = a;
+  return axes;
+}
+
+template <int D>
+long NeighbourGrid<D>::cell_of(const Vec<D>& x, const std::array<int, D>& axes) const {
   long c = 0;
   for (int a = D - 1; a >= 0; --a) {
+    const int ax = axes[static_cast<std::size_t>(a)];
     // Clamped in floating point, before the conversion (a NaN goes to cell 0, not to UB).
-    const double f = std::floor((x[a] - lo_[a]) / cutoff_);
-    const long k = f > 0 ? static_cast<long>(std::min(f, static_cast<double>(dims_[a] - 1))) : 0L;
-    c = c * dims_[a] + k;
+    const double f = std::floor((x[ax] - lo_[ax]) / cutoff_);
+    const long k = f > 0 ? static_cast<long>(std::min(f, static_cast<double>(dims_[ax] - 1))) : 0L;
+    c = c * dims_[ax] + k;
   }
   return c;
 }
@@ -99,6 +115,7 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   if (!(cutoff > 0)) throw std::invalid_argument("neighbour grid: cutoff must be positive");
   cutoff_ = cutoff;
   lo_ = lo;
+  axes_ = axes_from(run_axis_);
   long cells = 1;
   for (int a = 0; a < D; ++a) {
     dims_[a] = std::max(1L, static_cast<long>(std::floor((hi[a] - lo[a]) / cutoff)) + 1);
@@ -113,7 +130,7 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   cell_.resize(n);
   cell_start_.assign(static_cast<std::size_t>(cells) + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    cell_[i] = cell_of(x[i]);
+    cell_[i] = cell_of(x[i], axes_);
     if (!use_skip || !skip[i]) ++cell_start_[cell_[i] + 1];
   }
   for (long c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
@@ -131,23 +148,26 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
 
   const double c2 = cutoff * cutoff;
   // The 3^D cells around particle i, as 3^(D-1) runs of consecutive slots of sorted_: the three
-  // cells of one grid row (x fastest) are consecutive cell indices, so their particles are
-  // consecutive in sorted_, and a run is scanned as one loop over contiguous positions.
+  // cells of one line along the run axis (axes_[0], the fastest index) are consecutive cell
+  // indices, so their particles are consecutive in sorted_, and a run is scanned as one loop
+  // over contiguous positions.
+  Eigen::Matrix<long, D, 1> pd;  // cells along axes_[0], axes_[1], ...
+  for (int a = 0; a < D; ++a) pd[a] = dims_[axes_[static_cast<std::size_t>(a)]];
   auto for_each_run = [&](std::size_t i, auto&& fn) {
     const long ci = cell_[i];
     Eigen::Matrix<long, D, 1> k;
     long rest = ci;
     for (int a = 0; a < D; ++a) {
-      k[a] = rest % dims_[a];
-      rest /= dims_[a];
+      k[a] = rest % pd[a];
+      rest /= pd[a];
     }
-    const long a0 = std::max(0L, k[0] - 1), a1 = std::min(dims_[0] - 1, k[0] + 1);
-    auto run = [&](long row) { fn(cell_start_[row * dims_[0] + a0], cell_start_[row * dims_[0] + a1 + 1]); };
+    const long a0 = std::max(0L, k[0] - 1), a1 = std::min(pd[0] - 1, k[0] + 1);
+    auto run = [&](long line) { fn(cell_start_[line * pd[0] + a0], cell_start_[line * pd[0] + a1 + 1]); };
     if constexpr (D == 2) {
-      for (long b = std::max(0L, k[1] - 1); b <= std::min(dims_[1] - 1, k[1] + 1); ++b) run(b);
+      for (long b = std::max(0L, k[1] - 1); b <= std::min(pd[1] - 1, k[1] + 1); ++b) run(b);
     } else {
-      for (long d = std::max(0L, k[2] - 1); d <= std::min(dims_[2] - 1, k[2] + 1); ++d)
-        for (long b = std::max(0L, k[1] - 1); b <= std::min(dims_[1] - 1, k[1] + 1); ++b) run(d * dims_[1] + b);
+      for (long d = std::max(0L, k[2] - 1); d <= std::min(pd[2] - 1, k[2] + 1); ++d)
+        for (long b = std::max(0L, k[1] - 1); b <= std::min(pd[1] - 1, k[1] + 1); ++b) run(d * pd[1] + b);
     }
   };
 
@@ -159,9 +179,10 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   // Sorted rows: the PPE matrix then needs no per-row sort, and memory is walked forward.
   // Insertion sort: with the store in cell order (cell_order) the cells are scanned in
   // increasing index, so a row comes out nearly sorted and this is about one pass (std::sort
-  // took 2.7 % of a 5 mm dam-break run in perf); in slice order (slice_order) a row's three
-  // runs overlap in index, which costs more moves (docs/performance.md, "The store sorted in
-  // slices").
+  // took 2.7 % of a 5 mm dam-break run in perf). In slice order (slice_order) runs along the
+  // slice axis would overlap in index and cost many moves; FluidSolver sets the run axis
+  // across the slices, where each run holds the slices of one column of cells and only the
+  // cells of a run interleave (docs/performance.md, "Grid runs across the slices").
   auto sort_row = [](int* row, int len) {
     for (int a = 1; a < len; ++a) {
       const int v = row[a];
@@ -266,7 +287,7 @@ void NeighbourGrid<D>::order_by_key(std::vector<int>& order) const {
 template <int D>
 void NeighbourGrid<D>::cell_order(std::span<const Vec<D>> x, std::vector<int>& order) const {
   order_key_.resize(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) order_key_[i] = cell_of(x[i]);
+  for (std::size_t i = 0; i < x.size(); ++i) order_key_[i] = cell_of(x[i], axes_from(0));
   order_by_key(order);
 }
 

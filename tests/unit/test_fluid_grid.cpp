@@ -10,20 +10,26 @@
 using namespace scour::fluid;
 
 namespace {
+// Random points in a box of unequal sides (so that the cells along each axis differ in
+// number), the candidate runs along run_axis.
 template <int D>
-void check_against_brute_force(std::size_t n, double cutoff, unsigned seed) {
+void check_against_brute_force(std::size_t n, double cutoff, unsigned seed, int run_axis = 0) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
+  Vec<D> box;
+  for (int k = 0; k < D; ++k) box[k] = 1.0 - 0.2 * k;
   std::vector<Vec<D>> x(n);
   for (auto& p : x)
-    for (int k = 0; k < D; ++k) p[k] = u(rng);
+    for (int k = 0; k < D; ++k) p[k] = box[k] * u(rng);
   std::vector<std::uint8_t> skip(n, 0);
   for (std::size_t i = 0; i < n; i += 7) skip[i] = 1;
   NeighbourGrid<D> g;
+  g.set_run_axis(run_axis);
+  EXPECT_EQ(g.run_axis(), run_axis);
   // A sparse build first: the dense one below must grow the grid's scratch rows, not overrun them.
-  g.build(std::span<const Vec<D>>(x.data(), 10), cutoff, Vec<D>::Zero(), Vec<D>::Ones());
+  g.build(std::span<const Vec<D>>(x.data(), 10), cutoff, Vec<D>::Zero(), box);
   const double short_cutoff = 0.7 * cutoff;  // the short list (the PND radius's)
-  g.build(std::span<const Vec<D>>(x), cutoff, Vec<D>::Zero(), Vec<D>::Ones(), skip, {}, short_cutoff);
+  g.build(std::span<const Vec<D>>(x), cutoff, Vec<D>::Zero(), box, skip, {}, short_cutoff);
   std::size_t pairs = 0, short_pairs = 0;
   for (std::size_t i = 0; i < n; ++i) {
     std::vector<int> expect, expect_short;  // increasing index order, as the rows must be
@@ -46,13 +52,25 @@ void check_against_brute_force(std::size_t n, double cutoff, unsigned seed) {
   EXPECT_GT(short_pairs, n);  // the test is not vacuous
   EXPECT_LT(short_pairs, pairs);
   // Without a short cutoff the short list is the full one.
-  g.build(std::span<const Vec<D>>(x), cutoff, Vec<D>::Zero(), Vec<D>::Ones(), skip);
+  g.build(std::span<const Vec<D>>(x), cutoff, Vec<D>::Zero(), box, skip);
   EXPECT_EQ(&g.short_list(), &g.list());
 }
 }  // namespace
 
 TEST(fluid_grid, matches_brute_force_2d) { check_against_brute_force<2>(1500, 0.05, 1); }
 TEST(fluid_grid, matches_brute_force_3d) { check_against_brute_force<3>(1500, 0.12, 2); }
+// The run axis changes the order the candidates are scanned in, not the lists.
+TEST(fluid_grid, matches_brute_force_with_runs_along_y_2d) { check_against_brute_force<2>(1500, 0.05, 3, 1); }
+TEST(fluid_grid, matches_brute_force_with_runs_along_y_and_z_3d) {
+  check_against_brute_force<3>(1500, 0.12, 4, 1);
+  check_against_brute_force<3>(1500, 0.12, 5, 2);
+}
+TEST(fluid_grid, rejects_a_run_axis_out_of_range) {
+  NeighbourGrid<2> g;
+  EXPECT_THROW(g.set_run_axis(2), std::invalid_argument);
+  EXPECT_THROW(g.set_run_axis(-1), std::invalid_argument);
+  EXPECT_EQ(g.run_axis(), 0);
+}
 
 TEST(fluid_grid, clamps_points_outside_the_box) {
   std::vector<Vec<2>> x{Vec<2>(-5, 0.5), Vec<2>(-5.01, 0.5), Vec<2>(0.5, 0.5)};
@@ -75,6 +93,15 @@ TEST(fluid_grid, cell_order_is_a_permutation_sorted_by_cell) {
   x[1] = Vec<2>(0.95, 0.95);
   g.cell_order(x, order);
   EXPECT_EQ(order, (std::vector<int>{0, 2, 1}));
+  // The order is by cell with x fastest whatever axis the grid's runs go along (the store
+  // order `cells` keeps its bits). Particle 1 on the bottom row of cells, far right; 2 in
+  // the first column, half way up: x fastest puts 1 first, y fastest would put 2 first.
+  g.set_run_axis(1);
+  g.build(std::span<const Vec<2>>(x), 0.1, Vec<2>::Zero(), Vec<2>::Ones());
+  x[1] = Vec<2>(0.95, 0.05);
+  x[2] = Vec<2>(0.05, 0.5);
+  g.cell_order(x, order);
+  EXPECT_EQ(order, (std::vector<int>{0, 1, 2}));
 }
 
 TEST(fluid_grid, slice_order_sorts_by_slices_across_an_axis) {

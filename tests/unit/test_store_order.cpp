@@ -91,7 +91,17 @@ TEST(store_order, slices_run_across_the_longest_side_of_the_water) {
     std::vector<int> sorted = order;
     std::sort(sorted.begin(), sorted.end());
     for (std::size_t k = 0; k < sorted.size(); ++k) ASSERT_EQ(sorted[k], static_cast<int>(k)) << "not a permutation";
+    // The grid's candidate runs go across the slices (NeighbourGrid::set_run_axis).
+    EXPECT_EQ(FluidSolver<2>::slice_axis(p), axis);
+    EXPECT_EQ(solver.grid().run_axis(), 1 - axis);
   }
+  // In cell order they go along x, as before the slices.
+  scour::scene::Case c = scour::scene::load_case_text(kCase, "store_order.toml");
+  c.fluid.store_order = StoreOrder::Cells;
+  const Particles<2> p = scour::scene::build_particles<2>(c);
+  FluidSolver<2> solver{c.fluid};
+  solver.rebuild_neighbours(p);
+  EXPECT_EQ(solver.grid().run_axis(), 0);
 }
 
 TEST(store_order, cg_ssor_needs_fewer_iterations_in_slice_order) {

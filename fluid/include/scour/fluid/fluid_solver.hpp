@@ -98,6 +98,8 @@ class FluidSolver {
   // slices"); Cells, by neighbour-grid cell (before 2026-12-21).
   void store_order(const Particles<D>& p, std::vector<int>& order) const;
   static constexpr double kStoreSlice = 0.25;
+  // The axis store_order slices across: the longest side of the water's bounding box.
+  static int slice_axis(const Particles<D>& p);
   const PhaseTimes& times() const { return times_; }
   // Rebuilds the neighbour list at the current positions (also used by probes and erosion).
   void rebuild_neighbours(const Particles<D>& p);

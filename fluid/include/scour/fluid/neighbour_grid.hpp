@@ -2,6 +2,7 @@
 // Cell-linked list and the per-step neighbour list shared by every operator (DESIGN.md).
 #include "scour/fluid/particles.hpp"
 
+#include <array>
 #include <span>
 #include <vector>
 
@@ -27,6 +28,13 @@ class NeighbourGrid {
   // off, or in 3D, one at a time. The lists are the same either way (tests/unit/test_fluid_grid.cpp).
   void set_vector_scan(bool on);
   bool vector_scan() const { return vector_scan_; }
+  // The axis the candidate scan runs along (the fastest of the cells' index; 0 = x, the
+  // default). The lists do not depend on it, only the cost of sorting each row: the cells of
+  // a run are consecutive, so with the store sorted across one axis (slice_order) runs along
+  // another hand the sort rows that are already in order, run after run. Takes effect at the
+  // next build.
+  void set_run_axis(int axis);
+  int run_axis() const { return run_axis_; }
 
   // Builds the list of all pairs (i, j), i != j, with |x_i - x_j| < cutoff. Particles with
   // skip[i] != 0 (when skip is not empty) get no neighbours and are nobody's neighbour;
@@ -47,7 +55,8 @@ class NeighbourGrid {
   double cutoff() const { return cutoff_; }
 
   // Indices of the positions x ordered by the cell each lies in now, on this grid's cells
-  // (for cache-friendly reordering of the store); ties keep index order. The positions, not
+  // numbered with x fastest whatever the run axis (for cache-friendly reordering of the
+  // store); ties keep index order. The positions, not
   // those of the last build: the list may be older than the step (FluidSolver reuses it).
   void cell_order(std::span<const Vec<D>> x, std::vector<int>& order) const;
   // Indices of the positions x ordered by slices `width` thick across `axis` (0 = x), the
@@ -55,11 +64,15 @@ class NeighbourGrid {
   void slice_order(std::span<const Vec<D>> x, int axis, double width, std::vector<int>& order) const;
 
  private:
-  long cell_of(const Vec<D>& x) const;
+  // The cell of x with axes[0] the fastest index (build's layout: axes_; cell_order's: x first).
+  long cell_of(const Vec<D>& x, const std::array<int, D>& axes) const;
+  static std::array<int, D> axes_from(int first);
 
   double cutoff_ = 0;
   Vec<D> lo_ = Vec<D>::Zero();
-  Eigen::Matrix<long, D, 1> dims_ = Eigen::Matrix<long, D, 1>::Ones();
+  Eigen::Matrix<long, D, 1> dims_ = Eigen::Matrix<long, D, 1>::Ones();  // cells along each axis
+  int run_axis_ = 0;
+  std::array<int, D> axes_ = axes_from(0);  // the last build's layout: axes_[0] fastest
   std::vector<long> cell_;        // cell of each particle
   mutable std::vector<long> order_key_;  // cell_order's and slice_order's keys (no allocation once sized)
   // order = 0 .. n-1 stably sorted by order_key_.
