@@ -33,28 +33,42 @@ struct LeftPack {
 };
 constexpr LeftPack kLeftPack{};
 
+// Bit 0 of each 32-bit lane, for the lanes set in a 4-bit mask.
+struct LaneBits {
+  alignas(16) int bits[16][4];
+  constexpr LaneBits() : bits{} {
+    for (int m = 0; m < 16; ++m)
+      for (int lane = 0; lane < 4; ++lane) bits[m][lane] = (m >> lane) & 1;
+  }
+};
+constexpr LaneBits kLaneBits{};
+
 // The 2D candidate scan of one run of slots [s, hi), four candidates at a time: the squared
 // distances as the scalar loop computes them (the same subtractions and products, and
-// x^2 + y^2 added in one operation, which is exact-commutative), then the kept indices
-// packed to the front of four lanes and stored at once (up to three slots past the row's end
-// are written and later overwritten: the arenas hold four spare slots). Returns
-// the first slot left for the scalar loop.
-__attribute__((target("avx2,popcnt"))) int scan_run_avx2(const int* sorted, const double* sx, int s, int hi,
-                                                          const double* xi, int self, double c2, int* row, int& w) {
+// x^2 + y^2 added in one operation, which is exact-commutative), then the kept entries
+// (tagged indices, 2 j, with bit 0 set for a pair inside the short cutoff: d^2 < s2) packed
+// to the front of four lanes and stored at once (up to three slots past the row's end are
+// written and later overwritten: the arenas hold four spare slots). Returns the first slot
+// left for the scalar loop.
+__attribute__((target("avx2,popcnt"))) int scan_run_avx2(const int* tagged, const double* sx, int s, int hi,
+                                                          const double* xi, int self, double c2, double s2, int* row,
+                                                          int& w) {
   const __m256d centre = _mm256_setr_pd(xi[0], xi[1], xi[0], xi[1]);
-  const __m256d cut = _mm256_set1_pd(c2);
-  const __m128i me = _mm_set1_epi32(self);
+  const __m256d cut = _mm256_set1_pd(c2), short_cut = _mm256_set1_pd(s2);
+  const __m128i me = _mm_set1_epi32(2 * self);
   int nw = w;
   for (; s + 4 <= hi; s += 4) {
     const __m256d a = _mm256_sub_pd(_mm256_loadu_pd(sx + 2 * s), centre);      // x0 y0 x1 y1
     const __m256d b = _mm256_sub_pd(_mm256_loadu_pd(sx + 2 * s + 4), centre);  // x2 y2 x3 y3
     const __m256d h = _mm256_hadd_pd(_mm256_mul_pd(a, a), _mm256_mul_pd(b, b));  // d0 d2 d1 d3
     const __m256d d2 = _mm256_permute4x64_pd(h, 0xD8);                            // d0 d1 d2 d3
-    const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(sorted + s));
+    const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(tagged + s));
     const int others = ~_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(j, me))) & 15;
     const int in = _mm256_movemask_pd(_mm256_cmp_pd(d2, cut, _CMP_LT_OQ)) & others;
+    const int near = _mm256_movemask_pd(_mm256_cmp_pd(d2, short_cut, _CMP_LT_OQ));
+    const __m128i jt = _mm_or_si128(j, _mm_load_si128(reinterpret_cast<const __m128i*>(kLaneBits.bits[near])));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(row + nw),
-                     _mm_shuffle_epi8(j, _mm_load_si128(reinterpret_cast<const __m128i*>(kLeftPack.control[in]))));
+                     _mm_shuffle_epi8(jt, _mm_load_si128(reinterpret_cast<const __m128i*>(kLeftPack.control[in]))));
     nw += __builtin_popcount(static_cast<unsigned>(in));
   }
   w = nw;
@@ -124,6 +138,8 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   if (cells > (1L << 31)) throw std::invalid_argument("neighbour grid: domain too large for the cutoff");
 
   const std::size_t n = x.size();
+  // Tagged indices (2 j + bit) and windows (each particle in up to three) must fit an int.
+  if (n > (1u << 29)) throw std::invalid_argument("neighbour grid: more than 2^29 particles");
   const bool use_skip = !skip.empty();
   const bool use_no_row = !no_row.empty();
   auto rowless = [&](std::size_t i) { return (use_skip && skip[i]) || (use_no_row && no_row[i]); };
@@ -143,26 +159,85 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
       if (!use_skip || !skip[i]) sorted_[fill[cell_[i]]++] = static_cast<int>(i);
   }
 
-  sorted_x_.resize(sorted_.size());
-  for (std::size_t s = 0; s < sorted_.size(); ++s) sorted_x_[s] = x[static_cast<std::size_t>(sorted_[s])];
+  // Cells along axes_[0], axes_[1], ...
+  Eigen::Matrix<long, D, 1> pd;
+  for (int a = 0; a < D; ++a) pd[a] = dims_[axes_[static_cast<std::size_t>(a)]];
+
+  // Windows: for every cell, its particles and those of its two neighbours along the run axis
+  // (axes_[0], the fastest index), merged into index order, with their positions (contiguous
+  // for the distance scans). A particle's candidates are the windows of its cell's 3^(D-1)
+  // neighbours across the run axis, each scanned as one loop. Merged, a window is in index
+  // order whatever the store's order; with the store sorted across an axis other than the
+  // run axis (slice_order, or cell_order with runs along x) the windows of one particle also
+  // follow each other in index order but for a few particles at their edges, so the row
+  // comes out of the scan nearly sorted. (Before: runs of the three cells' slots as they lie,
+  // which in slice order interleaved in index and left the row sort most of the grid's work.)
+  win_start_.resize(static_cast<std::size_t>(cells) + 1);
+  win_start_[0] = 0;
+  const long lines = cells / pd[0];  // lines of cells along the run axis
+  // Cell c = line pd[0] + k0: its window's cells are [first, last].
+  auto window = [&](long c, long k0, long& first, long& last) {
+    first = k0 > 0 ? c - 1 : c;
+    last = k0 + 1 < pd[0] ? c + 1 : c;
+  };
+  for (long line = 0, c = 0; line < lines; ++line)
+    for (long k0 = 0; k0 < pd[0]; ++k0, ++c) {
+      long first, last;
+      window(c, k0, first, last);
+      win_start_[c + 1] = win_start_[c] + cell_start_[last + 1] - cell_start_[first];
+    }
+  win_index_.resize(static_cast<std::size_t>(win_start_[cells]));  // tagged below
+  win_x_.resize(win_index_.size());
+#pragma omp parallel for schedule(static, 4)
+  for (long line = 0; line < lines; ++line)
+    for (long k0 = 0; k0 < pd[0]; ++k0) {
+      const long c = line * pd[0] + k0;
+      long first, last;
+      window(c, k0, first, last);
+      int* out = win_index_.data() + win_start_[c];
+      // Each cell's particles are in index order (the stable fill above): merge the first cell
+      // with the next, then those two with the third.
+      auto merge = [](const int* a, const int* a_end, const int* b, const int* b_end, int* o) {
+        while (a != a_end && b != b_end) {
+          const bool take_a = *a < *b;
+          *o++ = take_a ? *a : *b;
+          a += take_a;
+          b += !take_a;
+        }
+        o = std::copy(a, a_end, o);
+        std::copy(b, b_end, o);
+      };
+      auto slots = [&](long cell) { return sorted_.data() + cell_start_[cell]; };
+      if (last == first) {
+        std::copy(slots(first), slots(first + 1), out);
+      } else if (last == first + 1) {
+        merge(slots(first), slots(first + 1), slots(last), slots(last + 1), out);
+      } else {
+        // The first two into the window's tail (it has room for all three), then those with the
+        // third into place: the writes never pass the tail's unread entries.
+        int* tail = out + (cell_start_[last + 1] - cell_start_[last]);
+        merge(slots(first), slots(first + 1), slots(first + 1), slots(last), tail);
+        merge(tail, out + (win_start_[c + 1] - win_start_[c]), slots(last), slots(last + 1), out);
+      }
+      for (int s = win_start_[c]; s < win_start_[c + 1]; ++s) {
+        const int j = win_index_[static_cast<std::size_t>(s)];
+        win_x_[static_cast<std::size_t>(s)] = x[static_cast<std::size_t>(j)];
+        win_index_[static_cast<std::size_t>(s)] = 2 * j;  // tagged (the scan sets bit 0)
+      }
+    }
 
   const double c2 = cutoff * cutoff;
-  // The 3^D cells around particle i, as 3^(D-1) runs of consecutive slots of sorted_: the three
-  // cells of one line along the run axis (axes_[0], the fastest index) are consecutive cell
-  // indices, so their particles are consecutive in sorted_, and a run is scanned as one loop
-  // over contiguous positions.
-  Eigen::Matrix<long, D, 1> pd;  // cells along axes_[0], axes_[1], ...
-  for (int a = 0; a < D; ++a) pd[a] = dims_[axes_[static_cast<std::size_t>(a)]];
-  auto for_each_run = [&](std::size_t i, auto&& fn) {
-    const long ci = cell_[i];
+  // A particle's cell, split into its coordinates along axes_[0], axes_[1], ...
+  auto coords = [&](long ci) {
     Eigen::Matrix<long, D, 1> k;
-    long rest = ci;
     for (int a = 0; a < D; ++a) {
-      k[a] = rest % pd[a];
-      rest /= pd[a];
+      k[a] = ci % pd[a];
+      ci /= pd[a];
     }
-    const long a0 = std::max(0L, k[0] - 1), a1 = std::min(pd[0] - 1, k[0] + 1);
-    auto run = [&](long line) { fn(cell_start_[line * pd[0] + a0], cell_start_[line * pd[0] + a1 + 1]); };
+    return k;
+  };
+  auto for_each_run = [&](const Eigen::Matrix<long, D, 1>& k, auto&& fn) {
+    auto run = [&](long line) { fn(win_start_[line * pd[0] + k[0]], win_start_[line * pd[0] + k[0] + 1]); };
     if constexpr (D == 2) {
       for (long b = std::max(0L, k[1] - 1); b <= std::min(pd[1] - 1, k[1] + 1); ++b) run(b);
     } else {
@@ -177,17 +252,22 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
   short_count_.assign(n, 0);
   row_at_.resize(n);
   // Sorted rows: the PPE matrix then needs no per-row sort, and memory is walked forward.
-  // Insertion sort: with the store in cell order (cell_order) the cells are scanned in
-  // increasing index, so a row comes out nearly sorted and this is about one pass (std::sort
-  // took 2.7 % of a 5 mm dam-break run in perf). In slice order (slice_order) runs along the
-  // slice axis would overlap in index and cost many moves; FluidSolver sets the run axis
-  // across the slices, where each run holds the slices of one column of cells and only the
-  // cells of a run interleave (docs/performance.md, "Grid runs across the slices").
+  // Insertion sort: the windows come in index order, one after the other (see above), so a
+  // row comes out nearly sorted and this is about one pass (std::sort took 2.7 % of a 5 mm
+  // dam-break run in perf). FluidSolver sets the run axis across the store's slices; along
+  // them, the windows of one row would overlap in index (docs/performance.md, "Grid windows
+  // across the slices").
+  // An entry already in order is neither moved nor stored again (the common case: a store
+  // the next entry's load then waits on cost more than the compare).
   auto sort_row = [](int* row, int len) {
     for (int a = 1; a < len; ++a) {
       const int v = row[a];
+      if (row[a - 1] <= v) continue;
       int b = a;
-      for (; b > 0 && row[b - 1] > v; --b) row[b] = row[b - 1];
+      do {
+        row[b] = row[b - 1];
+        --b;
+      } while (b > 0 && row[b - 1] > v);
       row[b] = v;
     }
   };
@@ -207,6 +287,9 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
     std::vector<int>& arena = arena_[tid];
     std::vector<int>& short_arena = short_arena_[tid];
     std::size_t used = 0, short_used = 0;
+    // The coordinates of the last cell seen (rows come in cell order: one division per cell).
+    long last_cell = -1;
+    Eigen::Matrix<long, D, 1> k = Eigen::Matrix<long, D, 1>::Zero();
     // Rows in cell order (sorted_), not store order: consecutive particles then scan the same
     // cells, which stay in the first-level cache whatever order the store is in (in slice
     // order, FluidSolver::store_order, consecutive particles sit in different cells). Where a
@@ -215,8 +298,12 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
     for (std::ptrdiff_t ss = 0; ss < static_cast<std::ptrdiff_t>(sorted_.size()); ++ss) {
       const auto i = static_cast<std::size_t>(sorted_[static_cast<std::size_t>(ss)]);
       if (rowless(i)) continue;
+      if (cell_[i] != last_cell) {
+        last_cell = cell_[i];
+        k = coords(last_cell);
+      }
       std::size_t candidates = 0;
-      for_each_run(i, [&](int lo, int hi) { candidates += static_cast<std::size_t>(hi - lo); });
+      for_each_run(k, [&](int lo, int hi) { candidates += static_cast<std::size_t>(hi - lo); });
       // Room for every candidate (grows only while the rows do; no allocation once sized).
       // (Four spare slots: the vector scan stores four lanes at a time.)
       if (arena.size() < used + candidates + 4) arena.resize(2 * (used + candidates) + 4);
@@ -226,28 +313,34 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
       const Vec<D> xi = x[i];
       const int self = static_cast<int>(i);
       int w = 0, ws = 0;
-      for_each_run(i, [&](int lo, int hi) {
+      // Each entry is written tagged (2 j, bit 0 set inside the short cutoff); as the indices
+      // differ, sorting the tagged entries sorts the indices.
+      for_each_run(k, [&](int lo, int hi) {
         int s = lo;
 #ifdef SCOUR_GRID_HAVE_AVX2
         if constexpr (D == 2)
-          if (vector_scan) s = scan_run_avx2(sorted_.data(), sorted_x_.data()->data(), lo, hi, xi.data(), self, c2, row, w);
+          if (vector_scan)
+            s = scan_run_avx2(win_index_.data(), win_x_.data()->data(), lo, hi, xi.data(), self, c2, s2, row, w);
 #endif
         for (; s < hi; ++s) {
-          const int j = sorted_[static_cast<std::size_t>(s)];
-          const double d2 = (sorted_x_[static_cast<std::size_t>(s)] - xi).squaredNorm();
-          row[w] = j;
-          w += (d2 < c2) & (j != self);
+          const int jt = win_index_[static_cast<std::size_t>(s)];
+          const double d2 = (win_x_[static_cast<std::size_t>(s)] - xi).squaredNorm();
+          row[w] = jt | static_cast<int>(d2 < s2);
+          w += (d2 < c2) & (jt != 2 * self);
         }
       });
       sort_row(row, w);
-      // The short row is the sorted long row filtered by the short cutoff: already in order.
-      // Its distances are those of the scan (the same subtractions and products).
+      // The short row is the sorted long row filtered by the short cutoff (the scan's tag, its
+      // distance that of the scan): already in order.
       if (has_short_)
-        for (int k = 0; k < w; ++k) {
-          const int j = row[k];
-          short_row[ws] = j;
-          ws += (x[static_cast<std::size_t>(j)] - xi).squaredNorm() < s2;
+        for (int e = 0; e < w; ++e) {
+          const int jt = row[e];
+          row[e] = jt >> 1;
+          short_row[ws] = jt >> 1;
+          ws += jt & 1;
         }
+      else
+        for (int e = 0; e < w; ++e) row[e] >>= 1;
       count_[i] = w;
       short_count_[i] = has_short_ ? ws : 0;
       row_at_[i] = {static_cast<int>(tid), used, short_used};

@@ -78,8 +78,12 @@ class NeighbourGrid {
   // order = 0 .. n-1 stably sorted by order_key_.
   void order_by_key(std::vector<int>& order) const;
   std::vector<int> cell_start_;   // counting-sort buckets (size cells + 1)
-  std::vector<int> sorted_;       // particles by cell
-  std::vector<Vec<D>> sorted_x_;  // their positions, in the same order (contiguous for the distance scans)
+  std::vector<int> sorted_;       // particles by cell (in index order inside a cell)
+  // Each cell's window (build): its particles and its two neighbours' along the run axis,
+  // merged into index order, at [win_start_[c], win_start_[c + 1]), and their positions.
+  std::vector<int> win_start_;
+  std::vector<int> win_index_;  // tagged: 2 j (the scan sets bit 0 for the short list)
+  std::vector<Vec<D>> win_x_;
   std::vector<int> count_, short_count_;  // neighbours per particle (within each cutoff)
   // Each thread's rows, written one after the other by the single pass over the candidates,
   // and where each row went (team, position in its arena and in its short arena).
