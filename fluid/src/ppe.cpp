@@ -46,38 +46,37 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
     }
   const int n = static_cast<int>(sys.particle_of.size());
 
-  // Row k of A holds the unknown neighbours of particle_of[k] and the diagonal. Neighbour
-  // rows are sorted and unknown indices grow with particle indices, so columns come sorted.
+  // Row k of A holds the unknown neighbours of particle_of[k] inside r_e (the list also holds
+  // the skin) and the diagonal. Neighbour rows are sorted and unknown indices grow with
+  // particle indices, so columns come sorted. The rows are written into scratch space, each
+  // at a bound on its length (its list row plus the diagonal), then copied into place once
+  // the counts are known. (Before: a counting pass over every list entry, a distance each,
+  // then the fill in place: 4.9 % of the 5 mm dam break's instructions for the count.)
   sys.row_nnz_.resize(static_cast<std::size_t>(n) + 1);
-  // Only pairs inside r_e enter the pattern (the list also holds the skin).
-  const double re2 = in.re * in.re;
-  sys.row_nnz_[0] = 0;
-#pragma omp parallel for schedule(static, kParticleChunk)
+  sys.row_bound_.resize(static_cast<std::size_t>(n) + 1);
+  sys.row_bound_[0] = 0;
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(sys.particle_of[static_cast<std::size_t>(k)]);
-    int m = 1;
-    const Vec<D> xi = x[i];
-    // Without a branch (an unknown out of reach is in no pattern the predictor learns).
-    for (int j : nl.of(i)) m += (unknown[j] != 0) & ((x[j] - xi).squaredNorm() < re2);
-    sys.row_nnz_[static_cast<std::size_t>(k) + 1] = m;
+    sys.row_bound_[static_cast<std::size_t>(k) + 1] =
+        sys.row_bound_[static_cast<std::size_t>(k)] + (nl.offset[i + 1] - nl.offset[i]) + 1;
   }
-  for (int k = 0; k < n; ++k) sys.row_nnz_[static_cast<std::size_t>(k) + 1] += sys.row_nnz_[static_cast<std::size_t>(k)];
-  const std::size_t nnz = static_cast<std::size_t>(sys.row_nnz_[static_cast<std::size_t>(n)]);
-  sys.A.resize(n, n);
-  sys.A.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+  const auto bound = static_cast<std::size_t>(sys.row_bound_[static_cast<std::size_t>(n)]);
+  if (sys.inner_scratch_.size() < bound) {
+    sys.inner_scratch_.resize(bound);
+    sys.val_scratch_.resize(bound);
+  }
   sys.b.resize(n);
   if (sys.x.size() != n) sys.x.setZero(n);
   sys.anchored_.assign(static_cast<std::size_t>(n), 0);
-  int* outer = sys.A.outerIndexPtr();
-  int* inner = sys.A.innerIndexPtr();
-  double* val = sys.A.valuePtr();
-  std::copy(sys.row_nnz_.begin(), sys.row_nnz_.end(), outer);
+  int* const inner_s = sys.inner_scratch_.data();
+  double* const val_s = sys.val_scratch_.data();
 
   const double coef = in.higher_order ? 2.0 * D / in.sum_r2w_hl : 2.0 * D / (in.lambda * in.n0_lap);
 #pragma omp parallel for schedule(static, kParticleChunk)
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(sys.particle_of[static_cast<std::size_t>(k)]);
-    int w = outer[k];
+    const int start = sys.row_bound_[static_cast<std::size_t>(k)];
+    int w = start;
     int diag_at = -1;
     double diag = 0;
     // In batches (pair_batch.hpp): the unknown and Dirichlet neighbours inside r_e, their
@@ -100,8 +99,8 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
                            const int col = unknown_of[j];
                            if (col >= 0) {
                              if (at < 0 && j > static_cast<int>(i)) at = pos++;  // diagonal goes in order
-                             inner[pos] = col;
-                             val[pos] = -a;
+                             inner_s[pos] = col;
+                             val_s[pos] = -a;
                              ++pos;
                            } else {
                              touches = true;
@@ -115,11 +114,35 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
     if (anchored) sys.anchored_[static_cast<std::size_t>(k)] = 1;
     if (diag_at < 0) diag_at = w++;
     diag += density[i] * in.compressibility / (in.dt * in.dt);
-    inner[diag_at] = k;
-    val[diag_at] = diag;
+    inner_s[diag_at] = k;
+    val_s[diag_at] = diag;
+    sys.row_nnz_[static_cast<std::size_t>(k) + 1] = w - start;
     sys.b[k] = in.relaxation * density[i] / (in.dt * in.dt) * (pnd_star[i] - in.n0_source) / in.n0_source;
     if (!divergence.empty()) sys.b[k] -= density[i] / in.dt * divergence[i];
     if (!in.extra_source.empty()) sys.b[k] += in.extra_source[i];
+  }
+  sys.row_nnz_[0] = 0;
+  for (int k = 0; k < n; ++k) sys.row_nnz_[static_cast<std::size_t>(k) + 1] += sys.row_nnz_[static_cast<std::size_t>(k)];
+  const std::size_t nnz = static_cast<std::size_t>(sys.row_nnz_[static_cast<std::size_t>(n)]);
+  sys.A.resize(n, n);
+  sys.A.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+  int* outer = sys.A.outerIndexPtr();
+  int* inner = sys.A.innerIndexPtr();
+  double* val = sys.A.valuePtr();
+  std::copy(sys.row_nnz_.begin(), sys.row_nnz_.end(), outer);
+#pragma omp parallel for schedule(static, kParticleChunk)
+  for (int k = 0; k < n; ++k) {
+    const int from = sys.row_bound_[static_cast<std::size_t>(k)], len = outer[k + 1] - outer[k];
+    // One loop for both arrays (std::copy became two library calls a row, which cost more
+    // than the copy at some 30 entries).
+    const int* si = inner_s + from;
+    const double* sv = val_s + from;
+    int* di = inner + outer[k];
+    double* dv = val + outer[k];
+    for (int e = 0; e < len; ++e) {
+      di[e] = si[e];
+      dv[e] = sv[e];
+    }
   }
 
   // Connected components of the unknowns; a component with no Dirichlet neighbour is singular

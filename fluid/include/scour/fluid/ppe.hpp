@@ -29,6 +29,9 @@ struct PpeSystem {
 
   // Work buffers, kept to avoid allocation from step to step.
   std::vector<int> row_nnz_;
+  std::vector<int> row_bound_;  // where each row is written in the scratch arrays (assembly)
+  std::vector<int> inner_scratch_;
+  std::vector<double> val_scratch_;
   std::vector<int> queue_;  // breadth-first queue of the component pass
   std::vector<std::uint8_t> anchored_;
 };
