@@ -152,11 +152,13 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
   // row in the seawall case. A breadth-first pass from every anchored row, which walks every
   // entry of nearly every row, was still 26 % of the 5 mm dam break's assembly.)
   //  1. One sweep from the last row to the first marks each row with a marked neighbour.
-  //     The store is in cell order, rows of cells upwards, so the rows above a row come after
-  //     it; under a free surface on top, the sweep finds a marked neighbour among a row's
-  //     last entries and marks almost every row. Rows left unmarked, counted over whole runs:
-  //     none in the 5 mm dam break to 0.4 s, 0.2 % in the seawall's first 0.5 s and the
-  //     backfill's first 0.3 s.
+  //     In cell order the rows of cells go upwards, so the rows above a row come after it;
+  //     under a free surface on top, the sweep finds a marked neighbour among a row's last
+  //     entries and marks almost every row. Rows left unmarked, counted over whole runs in
+  //     cell order: none in the 5 mm dam break to 0.4 s, 0.2 % in the seawall's first 0.5 s
+  //     and the backfill's first 0.3 s. In slice order (across x, each slice reaching the
+  //     surface) the pass cost the same a step on the 5 mm dam break: 0.21e6 instructions
+  //     (callgrind, the function's own, cells over 0.1 s and slices over 0.4 s).
   //  2. Every row still unmarked that has a marked neighbour is marked and spread from,
   //     breadth-first. Only rows of anchored components are ever marked (a row is marked
   //     through a marked neighbour), and after this every row of such a component is: it
