@@ -13,11 +13,12 @@ namespace {
 // Random points in a box of unequal sides (so that the cells along each axis differ in
 // number), the candidate runs along run_axis.
 template <int D>
-void check_against_brute_force(std::size_t n, double cutoff, unsigned seed, int run_axis = 0) {
+void check_against_brute_force(std::size_t n, double cutoff, unsigned seed, int run_axis = 0,
+                               Vec<D> box = Vec<D>::Zero()) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  Vec<D> box;
-  for (int k = 0; k < D; ++k) box[k] = 1.0 - 0.2 * k;
+  if (box.isZero())
+    for (int k = 0; k < D; ++k) box[k] = 1.0 - 0.2 * k;
   std::vector<Vec<D>> x(n);
   for (auto& p : x)
     for (int k = 0; k < D; ++k) p[k] = box[k] * u(rng);
@@ -64,6 +65,12 @@ TEST(fluid_grid, matches_brute_force_with_runs_along_y_2d) { check_against_brute
 TEST(fluid_grid, matches_brute_force_with_runs_along_y_and_z_3d) {
   check_against_brute_force<3>(1500, 0.12, 4, 1);
   check_against_brute_force<3>(1500, 0.12, 5, 2);
+}
+// One cell across the run axis (each window is a single cell), and one cell along the other
+// (each window holds every particle of its line).
+TEST(fluid_grid, matches_brute_force_in_a_strip_one_cell_thick) {
+  check_against_brute_force<2>(400, 0.05, 6, 1, Vec<2>(1.0, 0.04));
+  check_against_brute_force<2>(400, 0.05, 7, 0, Vec<2>(1.0, 0.04));
 }
 TEST(fluid_grid, rejects_a_run_axis_out_of_range) {
   NeighbourGrid<2> g;
