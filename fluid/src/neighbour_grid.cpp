@@ -196,7 +196,8 @@ void NeighbourGrid<D>::build(std::span<const Vec<D>> x, double cutoff, const Vec
       window(c, k0, first, last);
       int* out = win_index_.data() + win_start_[c];
       // Each cell's particles are in index order (the stable fill above): merge the first cell
-      // with the next, then those two with the third.
+      // with the next, then those two with the third. (Not std::merge: the second merge reads
+      // its first input from the output range, which std::merge does not allow.)
       auto merge = [](const int* a, const int* a_end, const int* b, const int* b_end, int* o) {
         while (a != a_end && b != b_end) {
           const bool take_a = *a < *b;
@@ -380,7 +381,8 @@ void NeighbourGrid<D>::order_by_key(std::vector<int>& order) const {
 template <int D>
 void NeighbourGrid<D>::cell_order(std::span<const Vec<D>> x, std::vector<int>& order) const {
   order_key_.resize(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) order_key_[i] = cell_of(x[i], axes_from(0));
+  const std::array<int, D> x_first = axes_from(0);
+  for (std::size_t i = 0; i < x.size(); ++i) order_key_[i] = cell_of(x[i], x_first);
   order_by_key(order);
 }
 
