@@ -69,7 +69,10 @@ void wait_for(const std::atomic<long>& flag, long seq) {
 }
 }  // namespace
 
-SsorCg::SsorCg(const SolverParams& p) : tol_(p.tolerance), max_it_(p.max_iterations) {
+SsorCg::SsorCg(const SolverParams& p)
+    : rule_{p.ssor_diagonal == SsorDiagonal::Modified, kOmega, kTau, kFloor},
+      tol_(p.tolerance),
+      max_it_(p.max_iterations) {
 #ifdef SCOUR_SSOR_HAVE_AVX2
   if (p.vector_kernels && cpu_has_avx2_fma()) {
     setup_ = &ssor_avx2::setup_block;
@@ -93,7 +96,12 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
   seg_.resize(4 * un);
   near_col_.resize(2 * un);
   near_val_.resize(2 * un);
-  for (auto* v : {&w_, &winv_, &k_}) v->resize(un);
+  k_.resize(un);
+  // W, W^-1 and U's sums are read at index n by the modified rule's padding entries.
+  for (auto* v : {&w_, &winv_, &upper_}) {
+    v->resize(un + 1);
+    (*v)[un] = 0.0;
+  }
   // Vectors the sweeps gather from hold a zero at index n, where padding entries point.
   for (auto* v : {&x_, &rh_, &t_, &u_}) {
     v->resize(un + 1);
@@ -134,7 +142,7 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
 
   ssor_kernels::Matrix m{A.outerIndexPtr(), A.innerIndexPtr(), A.valuePtr(), n};
   ssor_kernels::Packed pk{col_.data(), val_.data(), seg_.data(), near_col_.data(), near_val_.data(),
-                          w_.data(), winv_.data(), k_.data()};
+                          w_.data(), winv_.data(), k_.data(), upper_.data()};
   // The iterate is kept in x_ (n + 1 long, [n] = 0, so the packed rows can gather from it).
   std::copy(x.data(), x.data() + n, x_.data());
   ssor_kernels::Vectors vec{b.data(), x_.data(), rh_.data(), zh_.data(), ph_.data(), t_.data(), u_.data()};
@@ -155,7 +163,7 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
 #pragma omp for schedule(static)
       for (int j = 0; j < per_phase; ++j) {
         const int blk = block_of(phase, j);
-        const ssor_kernels::Sums sums = setup_(m, pk, vec, blocks, blk, m.outer[starts[blk]] + 9 * starts[blk], kOmega);
+        const ssor_kernels::Sums sums = setup_(m, pk, vec, blocks, blk, m.outer[starts[blk]] + 9 * starts[blk], rule_);
         part_a_[static_cast<std::size_t>(blk)] = sums.a;
         part_b_[static_cast<std::size_t>(blk)] = sums.b;
         part_c_[static_cast<std::size_t>(blk)] = sums.c;

@@ -12,11 +12,27 @@
 // then phase 1, and L~ is the strictly lower part of A in that order: a row's entries in its
 // own block left of it and in the blocks of the earlier phase. E holds the entries between
 // blocks of the same phase (none where the blocks are thicker than the reach r_e, as on most
-// dam-break steps; Jacobi between those rows otherwise), D the diagonal, W = D / omega and
-// L1 = W + L~. Then A = L1 + L1^T + K + E with K = D - 2W, and the preconditioner is
-// M = L1 W^-1 L1^T: SSOR of the reordered matrix where E is empty (symmetric positive
-// definite for 0 < omega < 2). Two blocks side by side with Jacobi between them, as before
-// (0e96d75 and earlier), took 54.3 iterations a step on the 5 mm dam break; this order 44.6.
+// dam-break steps; Jacobi between those rows otherwise), D the diagonal, W a positive
+// diagonal (below) and L1 = W + L~. Then A = L1 + L1^T + K + E with K = D - 2W, and the
+// preconditioner is M = L1 W^-1 L1^T, symmetric positive definite for any W > 0. Two blocks
+// side by side with Jacobi between them, as before (0e96d75 and earlier), took 54.3 iterations
+// a step on the 5 mm dam break; this order 44.6 (with W = D / 1.5).
+//
+// The diagonal W. M - A = (W - D) + L~ W^-1 L~^T - E. Classic SSOR takes W = D / omega
+// (omega = 1.5 here until 2026-12-22; SsorDiagonal::Omega keeps it). The default, the relaxed
+// modified rule (Gustafsson's modified incomplete factorisation, with only the diagonal free
+// as in Pommerell's D-ILU), picks w_i so that row i of M - A sums to zero in the fraction tau,
+// and only its diagonal entry vanishes in the rest:
+//   w_i = d_i - sum_{j in L~(i)} (a_ij / w_j) ((1 - tau) a_ij + tau u_j),  u_j = sum_{k in U(j)} a_jk,
+// with U(j) the entries of row j right of its diagonal in the sweep order (L~'s transpose),
+// and w_i at least kFloor d_i. Keeping the row sums makes M nearly exact on smooth vectors,
+// the error that SSOR's iterations spend longest on: on the dam break it takes 20-30 % fewer
+// iterations than omega = 1.5 (30.4 against 38.3 a step at 5 mm, 52.9 against 73.5 at
+// 2.5 mm), more the finer the spacing. tau < 1 and the floor keep the pivots away from zero:
+// in the interior, where u_j is about half of d_j, the recursion with tau = 1 settles at w = d/2
+// as a double root, and tau = 1 took 56 iterations a step at 5 mm. kTau and kFloor were chosen
+// on the dam break at 5, 2.5 and 1.6 mm, the erodible dam break and the seawall's first 0.5 s
+// (docs/performance.md). Where E is not empty its entries are left out of u_j.
 //
 // Eisenstat (1981): CG on A^ = L1^-1 A L1^-T with the diagonal preconditioner W gives the
 // iterates of CG on A with M, and A^ v = t + L1^-1 (v + K t + E t) with t = L1^-T v: one
@@ -49,7 +65,10 @@ class SsorCg final : public PressureSolver {
   SolveStats solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
   std::string_view name() const override { return "cg-ssor"; }
 
-  static constexpr double kOmega = 1.5;
+  // W: the modified rule's relaxation and floor (the header comment), or classic SSOR's omega.
+  static constexpr double kTau = kSsorTau;
+  static constexpr double kFloor = kSsorFloor;
+  static constexpr double kOmega = kSsorOmega;
   // The true residual costs a third of an iteration; it is summed only once |r|^2, predicted
   // from r^ . z^ (= r M^-1 r) and their ratio when last summed, is within this factor of the
   // tolerance, and from then on every iteration.
@@ -61,7 +80,7 @@ class SsorCg final : public PressureSolver {
   // The packed rows (ssor_kernels::Packed) and the vectors of the iteration.
   std::vector<int> col_, seg_, near_col_;
   std::vector<double> val_, near_val_;
-  std::vector<double> w_, winv_, k_;  // W, W^-1, K = D - 2W
+  std::vector<double> w_, winv_, k_, upper_;  // W, W^-1, K = D - 2W, U's row sums
   std::vector<double> x_, rh_, zh_, ph_, t_, u_;
   std::vector<double> part_a_, part_b_, part_c_;  // per-block partial sums
   std::vector<unsigned char> ok_;                 // per block: rows sorted, diagonal > 0
@@ -75,6 +94,7 @@ class SsorCg final : public PressureSolver {
   ssor_kernels::SetupFn setup_ = nullptr;
   ssor_kernels::BackwardFn backward_ = nullptr;
   ssor_kernels::ForwardFn forward_ = nullptr;
+  ssor_kernels::DiagonalRule rule_;
   double tol_;
   int max_it_;
 };

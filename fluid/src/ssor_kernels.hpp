@@ -27,9 +27,20 @@ struct Packed {
   int* seg;        // per row i: seg[4i..4i+3] = starts of U, L, E and the end of E
   int* near_col;   // per row i: [2i] the U entry next to the diagonal, [2i+1] the L one (n: none)
   double* near_val;
-  double* w;       // W = D / omega
-  double* winv;    // W^-1
+  double* w;       // W (n + 1 long: [n] = 0)
+  double* winv;    // W^-1 (n + 1 long: [n] = 0)
   double* k;       // K = D - 2W
+  double* upper;   // per row: the sum of its U entries (n + 1 long: [n] = 0), for the modified W
+};
+
+// How the set-up makes W. modified: w_i = max(d_i - sum over row i's L entries a_ij of
+// (a_ij / w_j) ((1 - tau) a_ij + tau u_j), floor d_i), with u_j the sum of row j's U entries
+// (ssor_cg.hpp has why); otherwise w_i = d_i / omega.
+struct DiagonalRule {
+  bool modified;
+  double omega;
+  double tau;
+  double floor;
 };
 
 struct Vectors {
@@ -60,11 +71,11 @@ struct Blocks {
   int count;
 };
 
-// Packs the rows of block blk from entry `base` on, and for them computes r = b - Ax, r^ and
-// z^ (r^ reads the blocks of earlier phases: they must be set up first). Sums: a = |b|^2,
+// Packs the rows of block blk from entry `base` on, and for them computes W by `rule`,
+// r = b - Ax, r^ and z^ (W and r^ read the blocks of earlier phases: they must be set up first). Sums: a = |b|^2,
 // b = |r|^2, c = r^ . z^; ok = rows sorted by column with a positive diagonal; e as above.
 using SetupFn = Sums (*)(const Matrix& m, const Packed& p, const Vectors& v, const Blocks& bl, int blk, int base,
-                         double omega);
+                         const DiagonalRule& rule);
 // t = L1^-T p^ on rows [lo, hi), p^ = z^ (first) or z^ + beta p^ updated on the way.
 using BackwardFn = void (*)(const Packed& p, const Vectors& v, int lo, int hi, bool first, double beta);
 // u = L1^-1 (p^ + K t + E t) on rows [lo, hi). Sums, added on to `from` row by row: a = p^ . (t + u);

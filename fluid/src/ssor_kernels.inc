@@ -75,7 +75,7 @@ inline int phase(int q, int nb) { return nb > 1 ? q % 2 : 0; }
 
 inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_kernels::Packed& p,
                                       const ssor_kernels::Vectors& v, const ssor_kernels::Blocks& bl, int blk,
-                                      int base, double omega) {
+                                      int base, const ssor_kernels::DiagonalRule& rule) {
   ssor_kernels::Sums s;
   const int n = m.n, nb = bl.count;
   const int lo = bl.start[blk], hi = bl.start[blk + 1];
@@ -105,9 +105,6 @@ inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_
     const int u0 = has_diag ? d + 1 : d;  // first entry right of the diagonal
     const double dii = has_diag ? m.val[d] : 0.0;
     s.ok = s.ok && unsorted == 0 && dii > 0;
-    p.w[i] = dii / omega;
-    p.winv[i] = dii > 0 ? omega / dii : 0.0;
-    p.k[i] = dii - 2.0 * p.w[i];
     int* seg = p.seg + 4 * i;
     // U: its first entry (the column next above i) apart, the rest of the row's block right of
     // the diagonal, then the blocks of later phases.
@@ -141,6 +138,30 @@ inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_
       s.touch_hi = touches ? i : s.touch_hi;
     }
     seg[3] = pos;
+    // W. The modified rule reads, for each L entry a_ij, row j's W^-1 and U sum, set before
+    // (row j is earlier in the sweep); padding entries read index n, where both are 0.
+    double upper = p.near_val[2 * i];
+    for (int k = seg[0]; k < seg[1]; ++k) upper += p.val[k];
+    p.upper[i] = upper;
+    double wi = dii / rule.omega, winv = dii > 0 ? rule.omega / dii : 0.0;
+    if (rule.modified) {
+      const double keep = 1.0 - rule.tau;
+      double drop = 0;
+      for (int k = seg[1]; k < seg[2]; ++k) {
+        const int j = p.col[k];
+        const double a = p.val[k];
+        drop += a * p.winv[j] * (keep * a + rule.tau * p.upper[j]);
+      }
+      const int j = p.near_col[2 * i + 1];
+      const double a = p.near_val[2 * i + 1];
+      drop += a * p.winv[j] * (keep * a + rule.tau * p.upper[j]);
+      const double least = rule.floor * dii;
+      wi = dii - drop >= least ? dii - drop : least;  // (also where dii - drop is NaN)
+      winv = dii > 0 ? 1.0 / wi : 0.0;
+    }
+    p.w[i] = wi;
+    p.winv[i] = winv;
+    p.k[i] = dii - 2.0 * wi;
     // r = b - Ax of the warm start on the packed row (x is n + 1 long here, [n] = 0), and
     // r^ = L1^-1 r by forward substitution.
     double ax = lanes(p.col, p.val, seg[0], seg[1], v.x) + lanes(p.col, p.val, seg[1], seg[2], v.x);

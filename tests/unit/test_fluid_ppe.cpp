@@ -261,16 +261,18 @@ TEST(fluid_ppe, auto_solver_sends_small_systems_to_ssor) {
 // Large systems: auto probes the first, taking the solution (bit for bit) and the iterations of
 // the solver that auto_prefers_amg names from the two solvers' iterations from the same warm
 // start; then that solver alone, until kAutoProbeEvery large systems since the probe. A square
-// block goes to CG-SSOR (62 against 25 iterations from zero), a deep narrow column, free only at
-// its top, to CG-AMG (144 against 28: SSOR's iterations grow with the distance in particles to
-// the free surface, the multigrid's hardly).
+// block goes to CG-SSOR, a deep narrow column, free only at its top, to CG-AMG (8 x 2000
+// particles: 262 against 47 iterations from zero; SSOR's iterations grow with the distance in
+// particles to the free surface, the multigrid's hardly. With classic SSOR's W = D / 1.5 an
+// 8 x 600 column was enough: 144 against 28; the modified W takes 97 there, which auto's rule
+// prices below CG-AMG's 28).
 TEST(fluid_ppe, auto_solver_probes_large_systems_and_keeps_the_cheaper_solver) {
   struct Shape {
     int nx, ny;
     double l0;
     const char* expected;
   };
-  for (const Shape sh : {Shape{80, 80, 0.01, "cg-ssor"}, Shape{8, 600, 0.0016, "cg-amg"}}) {
+  for (const Shape sh : {Shape{80, 80, 0.01, "cg-ssor"}, Shape{8, 2000, 0.0016, "cg-amg"}}) {
     Scene s = block(sh.nx, sh.ny, sh.l0, 3);
     PpeSystem sys = assemble(s, sh.l0);
     ASSERT_GE(sys.A.rows(), kAutoAmgUnknowns);
@@ -476,23 +478,45 @@ TEST(fluid_ppe, ssor_cg_vector_kernels_give_the_baseline_bits) {
 }
 
 namespace {
+// The diagonal W of the textbook preconditioner below: classic SSOR's D / omega, or the
+// relaxed modified rule of ssor_cg.hpp, written here from its formula in the sweep order.
+struct WRule {
+  bool modified;
+  double omega = kSsorOmega, tau = kSsorTau, floor = kSsorFloor;
+};
+
 // Textbook SSOR-preconditioned CG on A (no Eisenstat form): z = M^-1 r with M = L1 W^-1 L1^T,
-// W = D / omega and L1 = W + the strictly lower part of P (A, or A with entries dropped) in
-// the sweep order `order` (order[k] = the row swept k-th), by two triangular solves; stops
+// W by `rule` from P and L1 = W + the strictly lower part of P (A, or A with entries dropped)
+// in the sweep order `order` (order[k] = the row swept k-th), by two triangular solves; stops
 // once the recurrence's residual is within tol |b|. Returns the iterations (updates of x).
 int textbook_ssor_pcg_iterations(const SparseMatrix& A, const SparseMatrix& P, const Eigen::VectorXd& b,
-                                 const std::vector<int>& order, double omega, double tol) {
+                                 const std::vector<int>& order, WRule rule, double tol) {
   const auto n = static_cast<int>(A.rows());
   std::vector<int> at(static_cast<std::size_t>(n));  // row -> its place in the order
   for (int k = 0; k < n; ++k) at[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = k;
   std::vector<Eigen::Triplet<double>> lower;
-  Eigen::VectorXd w(n);
+  // In the sweep order: the diagonal, the rows' entries left of it, the sums of those right of it.
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(n), u = Eigen::VectorXd::Zero(n), w(n);
+  std::vector<std::vector<std::pair<int, double>>> left(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i)
     for (SparseMatrix::InnerIterator it(P, i); it; ++it) {
       const int r = at[static_cast<std::size_t>(i)], c = at[static_cast<std::size_t>(it.col())];
-      if (r == c) w[r] = it.value() / omega;
-      if (c < r) lower.emplace_back(r, c, it.value());
+      if (r == c) d[r] = it.value();
+      if (c < r) {
+        lower.emplace_back(r, c, it.value());
+        left[static_cast<std::size_t>(r)].emplace_back(c, it.value());
+      }
+      if (c > r) u[r] += it.value();
     }
+  for (int r = 0; r < n; ++r) {
+    if (!rule.modified) {
+      w[r] = d[r] / rule.omega;
+      continue;
+    }
+    double drop = 0;  // row r of M - A: (w_r - d_r) + sum_c (a_rc / w_c) sum_{k right of c} a_ck
+    for (const auto& [c, a] : left[static_cast<std::size_t>(r)]) drop += a / w[c] * ((1 - rule.tau) * a + rule.tau * u[c]);
+    w[r] = std::max(d[r] - drop, rule.floor * d[r]);
+  }
   for (int k = 0; k < n; ++k) lower.emplace_back(k, k, w[k]);
   Eigen::SparseMatrix<double> l1(n, n);
   l1.setFromTriplets(lower.begin(), lower.end());
@@ -559,8 +583,18 @@ TEST(fluid_ppe, ssor_cg_blocks_in_two_phases_are_ssor_of_the_reordered_matrix) {
   const double tol = 1e-8;
   const ThreadedSolve ssor = solve_on_one_and_two_threads(SolverType::CgSsor, sys, tol);
   EXPECT_LE((sys.b - sys.A * ssor.x).norm(), 1.05 * tol * sys.b.norm());
-  const int textbook = textbook_ssor_pcg_iterations(sys.A, sys.A, sys.b, phase_order, 1.5, tol);  // SsorCg::kOmega
+  const int textbook = textbook_ssor_pcg_iterations(sys.A, sys.A, sys.b, phase_order, WRule{true}, tol);
   EXPECT_NEAR(ssor.stats.iterations, textbook, 1);
+  // Classic SSOR (W = D / 1.5) likewise, and the modified diagonal takes fewer iterations: M
+  // nearly keeps A's row sums (here 43 against 54).
+  SolverParams classic{SolverType::CgSsor, tol, 10000};
+  classic.ssor_diagonal = SsorDiagonal::Omega;
+  Eigen::VectorXd xc = Eigen::VectorXd::Zero(n);
+  const SolveStats sc = make_pressure_solver(classic)->solve(sys.A, sys.b, xc);
+  ASSERT_TRUE(sc.converged);
+  EXPECT_LE((sys.b - sys.A * xc).norm(), 1.05 * tol * sys.b.norm());
+  EXPECT_NEAR(sc.iterations, textbook_ssor_pcg_iterations(sys.A, sys.A, sys.b, phase_order, WRule{false}, tol), 1);
+  EXPECT_LT(ssor.stats.iterations, 0.9 * sc.iterations) << "modified " << ssor.stats.iterations << ", classic " << sc.iterations;
   // Two blocks side by side with Jacobi between them: SSOR of A without the entries that join
   // the two halves, in the natural order.
   const int half = static_cast<int>(std::lower_bound(o, o + n, static_cast<long>(sys.A.nonZeros()) / 2) - o);
@@ -572,11 +606,17 @@ TEST(fluid_ppe, ssor_cg_blocks_in_two_phases_are_ssor_of_the_reordered_matrix) {
   split.setFromTriplets(kept.begin(), kept.end());
   std::vector<int> natural(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) natural[static_cast<std::size_t>(i)] = i;
-  const int jacobi_between = textbook_ssor_pcg_iterations(sys.A, split, sys.b, natural, 1.5, tol);
-  const int one_block = textbook_ssor_pcg_iterations(sys.A, sys.A, sys.b, natural, 1.5, tol);
+  const int jacobi_between = textbook_ssor_pcg_iterations(sys.A, split, sys.b, natural, WRule{true}, tol);
+  const int one_block = textbook_ssor_pcg_iterations(sys.A, sys.A, sys.b, natural, WRule{true}, tol);
   // (At 0e96d75, two blocks with Jacobi between them, the solver took 65 here: jacobi_between.)
   EXPECT_LT(ssor.stats.iterations, jacobi_between) << "one block in the natural order takes " << one_block;
-  EXPECT_LE(ssor.stats.iterations, one_block + 5) << "two phases against one block in the natural order";
+  // What the two phases cost against one block in the natural order: with classic SSOR a few
+  // iterations (54 against 51 here). The modified rule loses more to the phase order (43
+  // against 36 here) but still beats classic SSOR in its best, serial order.
+  const int classic_one_block = textbook_ssor_pcg_iterations(sys.A, sys.A, sys.b, natural, WRule{false}, tol);
+  EXPECT_LE(sc.iterations, classic_one_block + 5) << "classic: two phases against one block in the natural order";
+  EXPECT_LT(ssor.stats.iterations, classic_one_block) << "modified in two phases " << ssor.stats.iterations
+                                                      << ", modified in one block " << one_block;
 }
 
 // Blocks of one phase that share entries (rows in a random order: every block touches every

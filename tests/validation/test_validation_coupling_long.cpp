@@ -5,6 +5,7 @@
 // by fractions of a spacing (a grain is d = l0 = a tenth of the hole, so one grain more or
 // less in a column decides the depth), each of which must meet it. About 20 s per release on
 // one thread (docs/coupling.md §6).
+#include "../support/backfill_case.hpp"
 #include "../support/bed_profile.hpp"
 #include "../support/run_scour.hpp"
 
@@ -13,45 +14,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <numbers>
-#include <regex>
-#include <sstream>
 #include <vector>
 
 using namespace scour::testing;
-
-namespace {
-// cases/backfill.toml with its [[sediment_box]] corners moved by (dx, dz).
-fs::path shifted_case(const fs::path& dir, double dx, double dz) {
-  std::ifstream in(case_file("backfill.toml"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  const auto box = text.find("[[sediment_box]]");
-  const auto next = text.find("\n[", box + 1);
-  std::string block = text.substr(box, next - box);
-  const std::regex corner(R"((min|max) = \[([-0-9.e]+), ([-0-9.e]+)\])");
-  std::string out;
-  auto it = std::sregex_iterator(block.begin(), block.end(), corner);
-  std::size_t last = 0;
-  int corners = 0;
-  for (; it != std::sregex_iterator(); ++it, ++corners) {
-    const std::smatch& m = *it;
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "%s = [%.6g, %.6g]", m[1].str().c_str(), std::stod(m[2]) + dx, std::stod(m[3]) + dz);
-    out += block.substr(last, static_cast<std::size_t>(m.position(0)) - last) + buf;
-    last = static_cast<std::size_t>(m.position(0) + m.length(0));
-  }
-  EXPECT_EQ(corners, 2) << "the case's sediment_box must have min and max";
-  out += block.substr(last);
-  fs::create_directories(dir);
-  const fs::path file = dir / "backfill.toml";
-  std::ofstream(file) << text.substr(0, box) << out << text.substr(next);
-  return file;
-}
-}  // namespace
 
 TEST(validation_coupling_long, backfill_refills_the_hole_to_half_its_depth_in_every_release) {
   // DEM sand of these contact parameters (μ = 0.5, μ_r = 0.5): 31.8° ± 3° (docs/dem.md §7.1).
@@ -67,7 +34,7 @@ TEST(validation_coupling_long, backfill_refills_the_hole_to_half_its_depth_in_ev
     std::snprintf(tag, sizeof tag, "release shifted by (%+.4f, %+.4f) m", dx, dz);
     SCOPED_TRACE(tag);
     const auto dir = scratch("backfill_release_" + std::to_string(k));
-    const fs::path file = shifted_case(dir, dx, dz);
+    const fs::path file = shifted_backfill_case(dir, dx, dz);
     const fs::path out = dir / "out";
     const Result r = run_scour("run " + file.string() + " --quiet --threads 1 --out " + out.string());
     ASSERT_EQ(r.code, 0) << r.output;

@@ -33,6 +33,14 @@ inline bool auto_prefers_amg(int ssor_iterations, int amg_iterations) {
 std::string_view solver_type_name(SolverType t);
 std::optional<SolverType> solver_type_from_name(std::string_view name);
 
+// cg-ssor's diagonal W in its preconditioner M = (W + L) W^-1 (W + L)^T (ssor_cg.hpp):
+// Modified, the relaxed modified rule (M nearly keeps A's row sums; the default), or Omega,
+// classic SSOR's W = D / 1.5 (kept for comparison in tests and benchmarks).
+enum class SsorDiagonal { Modified, Omega };
+inline constexpr double kSsorTau = 0.98;   // Modified: the fraction of M - A's row sum set to zero
+inline constexpr double kSsorFloor = 0.4;  // Modified: W >= kSsorFloor D
+inline constexpr double kSsorOmega = 1.5;  // Omega: W = D / kSsorOmega
+
 struct SolverParams {
   SolverType type = SolverType::Auto;
   double tolerance = 1e-8;  // relative residual |b - Ax| / |b|
@@ -40,6 +48,7 @@ struct SolverParams {
   // cg-ssor: run its sweeps on AVX2 + FMA where the CPU has them. The results are the same
   // bit for bit either way; false is for checking exactly that.
   bool vector_kernels = true;
+  SsorDiagonal ssor_diagonal = SsorDiagonal::Modified;  // cg-ssor (and auto's small systems)
 };
 
 struct SolveStats {
