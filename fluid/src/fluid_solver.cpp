@@ -82,7 +82,8 @@ FluidSolver<D>::FluidSolver(const FluidParams& p) : params_(p) {
   ref_pnd_ = lattice_reference<D>(p.re_pnd * l0, l0);
   ref_lap_ = lattice_reference<D>(p.re_lap * l0, l0);
   for (int k = 0; k < D; ++k) gravity_[k] = p.gravity[static_cast<std::size_t>(k)];
-  solver_ = make_pressure_solver(p.solver);
+  params_.solver.ssor_diagonal = resolved_ssor_diagonal(p.solver.ssor_diagonal, D);
+  solver_ = make_pressure_solver(params_.solver);
 }
 
 template <int D>

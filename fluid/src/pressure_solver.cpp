@@ -266,6 +266,11 @@ std::optional<SolverType> solver_type_from_name(std::string_view name) {
   return std::nullopt;
 }
 
+SsorDiagonal resolved_ssor_diagonal(SsorDiagonal d, int dimension) {
+  if (d != SsorDiagonal::Default) return d;
+  return dimension == 3 ? SsorDiagonal::Omega : SsorDiagonal::Modified;
+}
+
 std::unique_ptr<PressureSolver> make_pressure_solver(const SolverParams& p) {
   if (!(p.tolerance > 0 && p.tolerance < 1)) throw std::invalid_argument("solver tolerance must lie in (0, 1)");
   if (p.max_iterations < 1) throw std::invalid_argument("solver max_iterations must be >= 1");

@@ -70,7 +70,7 @@ void wait_for(const std::atomic<long>& flag, long seq) {
 }  // namespace
 
 SsorCg::SsorCg(const SolverParams& p)
-    : rule_{p.ssor_diagonal == SsorDiagonal::Modified, kOmega, kTau, kFloor},
+    : rule_{p.ssor_diagonal != SsorDiagonal::Omega, kOmega, kTau, kFloor},
       tol_(p.tolerance),
       max_it_(p.max_iterations) {
 #ifdef SCOUR_SSOR_HAVE_AVX2

@@ -32,7 +32,9 @@
 // in the interior, where u_j is about half of d_j, the recursion with tau = 1 settles at w = d/2
 // as a double root, and tau = 1 took 56 iterations a step at 5 mm. kTau and kFloor were chosen
 // on the dam break at 5, 2.5 and 1.6 mm, the erodible dam break and the seawall's first 0.5 s
-// (docs/performance.md). Where E is not empty its entries are left out of u_j.
+// (docs/performance.md). Where E is not empty its entries are left out of u_j. In 3D these
+// constants took 7-8 % more iterations than classic SSOR, so FluidSolver<3> keeps classic
+// (resolved_ssor_diagonal); a solver made directly takes the modified rule.
 //
 // Eisenstat (1981): CG on A^ = L1^-1 A L1^-T with the diagonal preconditioner W gives the
 // iterates of CG on A with M, and A^ v = t + L1^-1 (v + K t + E t) with t = L1^-T v: one

@@ -1,4 +1,5 @@
 // Pressure Poisson system: symmetric, positive definite, and the solvers agree.
+#include "scour/fluid/fluid_solver.hpp"
 #include "scour/fluid/kernel.hpp"
 #include "scour/fluid/neighbour_grid.hpp"
 #include "scour/fluid/ppe.hpp"
@@ -617,6 +618,22 @@ TEST(fluid_ppe, ssor_cg_blocks_in_two_phases_are_ssor_of_the_reordered_matrix) {
   EXPECT_LE(sc.iterations, classic_one_block + 5) << "classic: two phases against one block in the natural order";
   EXPECT_LT(ssor.stats.iterations, classic_one_block) << "modified in two phases " << ssor.stats.iterations
                                                       << ", modified in one block " << one_block;
+}
+
+// cg-ssor's diagonal by dimension: the modified rule in 2D, where its constants were chosen;
+// classic SSOR in 3D, where those constants took 7-8 % more iterations than it (a 3D tank and
+// a 3D dam break, docs/performance.md). A value set explicitly is kept in either dimension.
+TEST(fluid_ppe, ssor_diagonal_default_is_modified_in_2d_and_classic_in_3d) {
+  EXPECT_EQ(resolved_ssor_diagonal(SsorDiagonal::Default, 2), SsorDiagonal::Modified);
+  EXPECT_EQ(resolved_ssor_diagonal(SsorDiagonal::Default, 3), SsorDiagonal::Omega);
+  for (const int d : {2, 3})
+    for (const SsorDiagonal set : {SsorDiagonal::Modified, SsorDiagonal::Omega}) EXPECT_EQ(resolved_ssor_diagonal(set, d), set);
+  FluidParams fp;
+  fp.spacing = 0.01;
+  EXPECT_EQ(FluidSolver<2>(fp).params().solver.ssor_diagonal, SsorDiagonal::Modified);
+  EXPECT_EQ(FluidSolver<3>(fp).params().solver.ssor_diagonal, SsorDiagonal::Omega);
+  fp.solver.ssor_diagonal = SsorDiagonal::Modified;
+  EXPECT_EQ(FluidSolver<3>(fp).params().solver.ssor_diagonal, SsorDiagonal::Modified);
 }
 
 // Blocks of one phase that share entries (rows in a random order: every block touches every

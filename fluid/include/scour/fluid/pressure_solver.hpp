@@ -34,9 +34,13 @@ std::string_view solver_type_name(SolverType t);
 std::optional<SolverType> solver_type_from_name(std::string_view name);
 
 // cg-ssor's diagonal W in its preconditioner M = (W + L) W^-1 (W + L)^T (ssor_cg.hpp):
-// Modified, the relaxed modified rule (M nearly keeps A's row sums; the default), or Omega,
-// classic SSOR's W = D / 1.5 (kept for comparison in tests and benchmarks).
-enum class SsorDiagonal { Modified, Omega };
+// Modified, the relaxed modified rule (M nearly keeps A's row sums), or Omega, classic SSOR's
+// W = D / 1.5. Default: Modified in 2D, Omega in 3D (FluidSolver resolves it by dimension; a
+// solver made directly, as in tests and benchmarks, takes Modified). The rule's constants
+// were chosen on 2D cases; on a 3D tank and a 3D dam break they took 7-8 % more iterations
+// than classic SSOR (docs/performance.md, "A modified diagonal for cg-ssor").
+enum class SsorDiagonal { Default, Modified, Omega };
+SsorDiagonal resolved_ssor_diagonal(SsorDiagonal d, int dimension);
 inline constexpr double kSsorTau = 0.98;   // Modified: the fraction of M - A's row sum set to zero
 inline constexpr double kSsorFloor = 0.4;  // Modified: W >= kSsorFloor D
 inline constexpr double kSsorOmega = 1.5;  // Omega: W = D / kSsorOmega
@@ -48,7 +52,7 @@ struct SolverParams {
   // cg-ssor: run its sweeps on AVX2 + FMA where the CPU has them. The results are the same
   // bit for bit either way; false is for checking exactly that.
   bool vector_kernels = true;
-  SsorDiagonal ssor_diagonal = SsorDiagonal::Modified;  // cg-ssor (and auto's small systems)
+  SsorDiagonal ssor_diagonal = SsorDiagonal::Default;  // cg-ssor (and auto's small systems)
 };
 
 struct SolveStats {
