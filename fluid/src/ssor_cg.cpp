@@ -70,7 +70,7 @@ void wait_for(const std::atomic<long>& flag, long seq) {
 }  // namespace
 
 SsorCg::SsorCg(const SolverParams& p)
-    : rule_{p.ssor_diagonal != SsorDiagonal::Omega, kOmega, kTau, kFloor},
+    : rule_{p.ssor_diagonal != SsorDiagonal::Omega, kSsorOmega, kSsorTau, kSsorFloor},
       tol_(p.tolerance),
       max_it_(p.max_iterations) {
 #ifdef SCOUR_SSOR_HAVE_AVX2
@@ -96,9 +96,9 @@ SolveStats SsorCg::solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen:
   seg_.resize(4 * un);
   near_col_.resize(2 * un);
   near_val_.resize(2 * un);
-  k_.resize(un);
-  // W, W^-1 and U's sums are read at index n by the modified rule's padding entries.
-  for (auto* v : {&w_, &winv_, &upper_}) {
+  for (auto* v : {&w_, &k_}) v->resize(un);
+  // W^-1 and U's sums are read at index n by the modified rule's padding entries.
+  for (auto* v : {&winv_, &upper_}) {
     v->resize(un + 1);
     (*v)[un] = 0.0;
   }

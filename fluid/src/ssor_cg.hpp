@@ -25,12 +25,12 @@
 // and only its diagonal entry vanishes in the rest:
 //   w_i = d_i - sum_{j in L~(i)} (a_ij / w_j) ((1 - tau) a_ij + tau u_j),  u_j = sum_{k in U(j)} a_jk,
 // with U(j) the entries of row j right of its diagonal in the sweep order (L~'s transpose),
-// and w_i at least kFloor d_i. Keeping the row sums makes M nearly exact on smooth vectors,
+// and w_i at least kSsorFloor d_i. Keeping the row sums makes M nearly exact on smooth vectors,
 // the error that SSOR's iterations spend longest on: on the dam break it takes 20-30 % fewer
 // iterations than omega = 1.5 (30.4 against 38.3 a step at 5 mm, 52.9 against 73.5 at
 // 2.5 mm), more the finer the spacing. tau < 1 and the floor keep the pivots away from zero:
 // in the interior, where u_j is about half of d_j, the recursion with tau = 1 settles at w = d/2
-// as a double root, and tau = 1 took 56 iterations a step at 5 mm. kTau and kFloor were chosen
+// as a double root, and tau = 1 took 56 iterations a step at 5 mm. kSsorTau and kSsorFloor were chosen
 // on the dam break at 5, 2.5 and 1.6 mm, the erodible dam break and the seawall's first 0.5 s
 // (docs/performance.md). Where E is not empty its entries are left out of u_j. In 3D these
 // constants took 7-8 % more iterations than classic SSOR, so FluidSolver<3> keeps classic
@@ -67,10 +67,6 @@ class SsorCg final : public PressureSolver {
   SolveStats solve(const SparseMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
   std::string_view name() const override { return "cg-ssor"; }
 
-  // W: the modified rule's relaxation and floor (the header comment), or classic SSOR's omega.
-  static constexpr double kTau = kSsorTau;
-  static constexpr double kFloor = kSsorFloor;
-  static constexpr double kOmega = kSsorOmega;
   // The true residual costs a third of an iteration; it is summed only once |r|^2, predicted
   // from r^ . z^ (= r M^-1 r) and their ratio when last summed, is within this factor of the
   // tolerance, and from then on every iteration.

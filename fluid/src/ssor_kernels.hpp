@@ -27,7 +27,7 @@ struct Packed {
   int* seg;        // per row i: seg[4i..4i+3] = starts of U, L, E and the end of E
   int* near_col;   // per row i: [2i] the U entry next to the diagonal, [2i+1] the L one (n: none)
   double* near_val;
-  double* w;       // W (n + 1 long: [n] = 0)
+  double* w;       // W
   double* winv;    // W^-1 (n + 1 long: [n] = 0)
   double* k;       // K = D - 2W
   double* upper;   // per row: the sum of its U entries (n + 1 long: [n] = 0), for the modified W

@@ -140,11 +140,11 @@ inline ssor_kernels::Sums setup_block(const ssor_kernels::Matrix& m, const ssor_
     seg[3] = pos;
     // W. The modified rule reads, for each L entry a_ij, row j's W^-1 and U sum, set before
     // (row j is earlier in the sweep); padding entries read index n, where both are 0.
-    double upper = p.near_val[2 * i];
-    for (int k = seg[0]; k < seg[1]; ++k) upper += p.val[k];
-    p.upper[i] = upper;
     double wi = dii / rule.omega, winv = dii > 0 ? rule.omega / dii : 0.0;
     if (rule.modified) {
+      double upper = p.near_val[2 * i];
+      for (int k = seg[0]; k < seg[1]; ++k) upper += p.val[k];
+      p.upper[i] = upper;
       const double keep = 1.0 - rule.tau;
       double drop = 0;
       for (int k = seg[1]; k < seg[2]; ++k) {
