@@ -4,7 +4,7 @@
 #include "output_clock.hpp"
 #include "thread_governor.hpp"
 
-#include "scour/coupling/simulation.hpp"
+#include "scour/coupling/checkpoint.hpp"
 #include "scour/io/series.hpp"
 #include "scour/io/snapshot.hpp"
 #include "scour/scene/build.hpp"
@@ -103,7 +103,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   const io::Archive* resume = opt.resume;
   if (resume) {
     try {
-      sim.restore(*resume);
+      coupling::restore_checkpoint(sim, *resume);
     } catch (const io::ArchiveError& e) {
       throw scene::CaseError((opt.out / "checkpoint.h5").string() + ": " + e.what());
     }
@@ -228,7 +228,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
     a.text["format"] = "scour checkpoint";
     a.put_int("version", kCheckpointVersion);
     a.text["case"] = c.resolved_toml;
-    sim.save(a);
+    coupling::save_checkpoint(sim, a);
     a.put_int("out.snapshots", static_cast<std::int64_t>(snapshots.count()));
     a.put_int("out.series_rows", static_cast<std::int64_t>(series.rows()));
     a.put_int("out.bed_rows", static_cast<std::int64_t>(bed_csv ? bed_csv->rows() : 0));

@@ -101,42 +101,10 @@ void MovableBed::locate(const fluid::Particles<2>& p) {
   }
 }
 
-void MovableBed::save(io::Archive& a, const std::string& prefix) const {
-  std::vector<double> x(2 * x_.size());
-  for (std::size_t s = 0; s < x_.size(); ++s) x[2 * s] = x_[s][0], x[2 * s + 1] = x_[s][1];
-  a.put(prefix + "position", x);
-  a.put_int<int>(prefix + "column", column_);
-  std::vector<std::int64_t> start{0}, list;
-  for (const auto& v : nbr_) {
-    list.insert(list.end(), v.begin(), v.end());
-    start.push_back(static_cast<std::int64_t>(list.size()));
-  }
-  a.i64[prefix + "nbr_start"] = start;
-  a.i64[prefix + "nbr"] = list;
-}
-
-void MovableBed::restore(const io::Archive& a, const std::string& prefix) {
-  const std::size_t n = id_.size();
-  const auto& x = a.f64_at(prefix + "position", 2 * n);
-  const auto& col = a.i64_at(prefix + "column", n);
-  const auto& start = a.i64_at(prefix + "nbr_start", n + 1);
-  const auto& list = a.i64_at(prefix + "nbr");
-  const auto columns = static_cast<std::int64_t>(column_x_.size());
-  if (start[0] != 0 || start[n] != static_cast<std::int64_t>(list.size()))
-    throw io::ArchiveError("checkpoint entry " + prefix + "nbr_start does not fit " + prefix + "nbr");
-  for (std::size_t s = 0; s < n; ++s) {
-    if (!std::isfinite(x[2 * s]) || !std::isfinite(x[2 * s + 1]))
-      throw io::ArchiveError("entry " + prefix + "position holds a non-finite value");
-    if (col[s] < 0 || col[s] >= std::max<std::int64_t>(columns, 1) || start[s + 1] < start[s])
-      throw io::ArchiveError("checkpoint entry " + prefix + " out of range");
-  }
-  for (std::int64_t t : list)
-    if (t < 0 || t >= static_cast<std::int64_t>(n)) throw io::ArchiveError("checkpoint entry " + prefix + "nbr out of range");
-  for (std::size_t s = 0; s < n; ++s) {
-    x_[s] = Vec2(x[2 * s], x[2 * s + 1]);
-    column_[s] = static_cast<int>(col[s]);
-    nbr_[s].assign(list.begin() + start[s], list.begin() + start[s + 1]);
-  }
+void MovableBed::set_state(State s) {
+  x_.assign(s.position.begin(), s.position.end());
+  column_.assign(s.column.begin(), s.column.end());
+  for (std::size_t k = 0; k < nbr_.size(); ++k) nbr_[k].assign(s.neighbours[k].begin(), s.neighbours[k].end());
 }
 
 int MovableBed::slot_of(std::int64_t id) const {

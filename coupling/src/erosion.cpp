@@ -264,43 +264,20 @@ void ErosionModel::expose(fluid::Particles<2>& p, int slot, ErosionReport& rep) 
   }
 }
 
-}  // namespace scour::coupling
-
-namespace scour::coupling {
-
-void ErosionModel::save(io::Archive& a, const std::string& prefix) const {
-  a.put_int(prefix + "slots", static_cast<std::int64_t>(bed_.slots()));
-  a.put(prefix + "ring_u", ring_u_);
-  a.put(prefix + "ring_v", ring_v_);
-  a.put_int<long>(prefix + "samples", samples_);
-  a.put(prefix + "theta", theta_);
-  std::vector<double> flow(2 * flow_.size());
-  for (std::size_t s = 0; s < flow_.size(); ++s) flow[2 * s] = flow_[s][0], flow[2 * s + 1] = flow_[s][1];
-  a.put(prefix + "flow", flow);
-  a.put_int(prefix + "slopes_dirty", slopes_dirty_ ? 1 : 0);
-  a.put_int(prefix + "total_shear", total_shear_);
-  a.put_int(prefix + "total_impact", total_impact_);
-  bed_.save(a, prefix + "bed.");
+ErosionModel::State ErosionModel::state() const {
+  return {ring_u_, ring_v_, samples_, theta_, flow_, slopes_dirty_, total_shear_, total_impact_, bed_.state()};
 }
 
-void ErosionModel::restore(const io::Archive& a, const std::string& prefix) {
-  const std::size_t n = bed_.slots();
-  if (a.integer(prefix + "slots") != static_cast<std::int64_t>(n))
-    throw io::ArchiveError("checkpoint bed has " + std::to_string(a.integer(prefix + "slots")) +
-                           " slots, the case's bed " + std::to_string(n));
-  const auto& ru = a.f64_at(prefix + "ring_u", ring_u_.size());
-  const auto& rv = a.f64_at(prefix + "ring_v", ring_v_.size());
-  std::copy(ru.begin(), ru.end(), ring_u_.begin());
-  std::copy(rv.begin(), rv.end(), ring_v_.begin());
-  a.get_int(prefix + "samples", samples_, static_cast<long>(n));
-  const auto& th = a.f64_at(prefix + "theta", n);
-  std::copy(th.begin(), th.end(), theta_.begin());
-  const auto& fl = a.f64_at(prefix + "flow", 2 * n);
-  for (std::size_t s = 0; s < n; ++s) flow_[s] = Vec2(fl[2 * s], fl[2 * s + 1]);
-  slopes_dirty_ = a.integer(prefix + "slopes_dirty") != 0;
-  total_shear_ = a.integer(prefix + "total_shear");
-  total_impact_ = a.integer(prefix + "total_impact");
-  bed_.restore(a, prefix + "bed.");
+void ErosionModel::set_state(State s) {
+  std::copy(s.ring_u.begin(), s.ring_u.end(), ring_u_.begin());
+  std::copy(s.ring_v.begin(), s.ring_v.end(), ring_v_.begin());
+  samples_.assign(s.samples.begin(), s.samples.end());
+  std::copy(s.theta.begin(), s.theta.end(), theta_.begin());
+  std::copy(s.flow.begin(), s.flow.end(), flow_.begin());
+  slopes_dirty_ = s.slopes_dirty;
+  total_shear_ = s.total_shear;
+  total_impact_ = s.total_impact;
+  bed_.set_state(std::move(s.bed));
 }
 
 }  // namespace scour::coupling

@@ -435,142 +435,21 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
   }
 }
 
-namespace {
-
-template <int N>
-void put_rows(io::Archive& a, const std::string& name, const std::vector<Eigen::Matrix<double, N, 1>>& v) {
-  auto& o = a.f64[name];
-  o.resize(N * v.size());
-  for (std::size_t i = 0; i < v.size(); ++i)
-    for (int k = 0; k < N; ++k) o[N * i + static_cast<std::size_t>(k)] = v[i][k];
+GrainPhase::State GrainPhase::state() const {
+  State s{dem_.checkpoint(), slow_, anchor_, {}, u_prev_t_, dt_prev_};
+  s.u_prev.assign(u_prev_t_.size(), V2::Zero());  // unset ones: 0
+  for (std::size_t k = 0; k < s.u_prev.size(); ++k)
+    if (u_prev_t_[k]) s.u_prev[k] = u_prev_[k];
+  return s;
 }
 
-template <int N>
-void get_rows(const io::Archive& a, const std::string& name, std::size_t n, std::vector<Eigen::Matrix<double, N, 1>>& v) {
-  const auto& src = a.f64_at(name, N * n);
-  v.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-    for (int k = 0; k < N; ++k) {
-      const double x = src[N * i + static_cast<std::size_t>(k)];
-      if (!std::isfinite(x)) throw io::ArchiveError("entry " + name + " holds a non-finite value");
-      v[i][k] = x;
-    }
-}
-
-void get_doubles(const io::Archive& a, const std::string& name, std::size_t n, std::vector<double>& v) {
-  const auto& src = a.f64_at(name, n);
-  for (double x : src)
-    if (!std::isfinite(x)) throw io::ArchiveError("entry " + name + " holds a non-finite value");
-  v.assign(src.begin(), src.end());
-}
-
-}  // namespace
-
-void GrainPhase::save(io::Archive& a, const std::string& prefix) const {
-  const sediment::DemCheckpoint<2> c = dem_.checkpoint();
-  const auto& g = c.grains;
-  put_rows(a, prefix + "position", g.position);
-  put_rows(a, prefix + "velocity", g.velocity);
-  put_rows(a, prefix + "omega", g.omega);
-  a.put(prefix + "diameter", g.diameter);
-  a.put(prefix + "mass", g.mass);
-  a.put(prefix + "inertia", g.inertia);
-  a.i64[prefix + "id"] = g.id;
-  a.put_int<std::uint8_t>(prefix + "fixed", g.fixed);
-  a.put_int<std::uint8_t>(prefix + "sleeping", g.sleeping);
-  a.put_int(prefix + "next_id", g.next_id);
-  put_rows(a, prefix + "force", c.force);
-  put_rows(a, prefix + "torque", c.torque);
-  put_rows(a, prefix + "vp", c.vp);
-  put_rows(a, prefix + "wp", c.wp);
-  put_rows(a, prefix + "ext_force", c.ext_force);
-  put_rows(a, prefix + "ext_torque", c.ext_torque);
-  put_rows(a, prefix + "ext_at_sleep", c.ext_at_sleep);
-  a.put(prefix + "slow_time", c.slow_time);
-  std::vector<std::int64_t> ids;
-  std::vector<Eigen::Vector2d> slip;
-  std::vector<Eigen::Matrix<double, 1, 1>> roll;
-  for (const auto& x : c.contacts) {
-    ids.push_back(x.a);
-    ids.push_back(x.b);
-    slip.push_back(x.slip);
-    roll.push_back(x.roll);
-  }
-  a.i64[prefix + "contact_ids"] = ids;
-  put_rows(a, prefix + "contact_slip", slip);
-  put_rows(a, prefix + "contact_roll", roll);
-  a.put_int<std::uint8_t>(prefix + "wall_active", c.wall_active);
-  a.put(prefix + "time", c.time);
-  a.put(prefix + "dt_override", c.dt_override);
-  a.i64[prefix + "counters"] = {static_cast<std::int64_t>(c.steps), static_cast<std::int64_t>(c.rebuilds),
-                                static_cast<std::int64_t>(c.pair_evals)};
-  a.i64[prefix + "flags"] = {c.forces_valid, c.have_gravity, c.had_load};
-  a.put(prefix + "last_gravity", std::vector<double>{c.last_gravity[0], c.last_gravity[1]});
-  // the grain phase's own state
-  a.put(prefix + "rest_time", slow_);
-  put_rows(a, prefix + "rest_anchor", anchor_);
-  std::vector<Eigen::Vector2d> u_prev(u_prev_t_.size(), Eigen::Vector2d::Zero());  // unset ones: 0
-  for (std::size_t k = 0; k < u_prev.size(); ++k)
-    if (u_prev_t_[k]) u_prev[k] = u_prev_[k];
-  put_rows(a, prefix + "u_prev", u_prev);
-  a.put_int<std::uint8_t>(prefix + "u_prev_set", u_prev_t_);
-  a.put(prefix + "dt_prev", dt_prev_);
-}
-
-void GrainPhase::restore(const io::Archive& a, const std::string& prefix) {
-  sediment::DemCheckpoint<2> c;
-  auto& g = c.grains;
-  const std::size_t n = a.i64_at(prefix + "id").size();
-  get_rows(a, prefix + "position", n, g.position);
-  get_rows(a, prefix + "velocity", n, g.velocity);
-  get_rows(a, prefix + "omega", n, g.omega);
-  get_doubles(a, prefix + "diameter", n, g.diameter);
-  get_doubles(a, prefix + "mass", n, g.mass);
-  get_doubles(a, prefix + "inertia", n, g.inertia);
-  g.id = a.i64_at(prefix + "id", n);
-  a.get_int(prefix + "fixed", g.fixed, static_cast<long>(n));
-  a.get_int(prefix + "sleeping", g.sleeping, static_cast<long>(n));
-  g.next_id = a.integer(prefix + "next_id");
-  get_rows(a, prefix + "force", n, c.force);
-  get_rows(a, prefix + "torque", n, c.torque);
-  get_rows(a, prefix + "vp", n, c.vp);
-  get_rows(a, prefix + "wp", n, c.wp);
-  get_rows(a, prefix + "ext_force", n, c.ext_force);
-  get_rows(a, prefix + "ext_torque", n, c.ext_torque);
-  get_rows(a, prefix + "ext_at_sleep", n, c.ext_at_sleep);
-  get_doubles(a, prefix + "slow_time", n, c.slow_time);
-  const auto& ids = a.i64_at(prefix + "contact_ids");
-  if (ids.size() % 2) throw io::ArchiveError("entry " + prefix + "contact_ids has an odd length");
-  const std::size_t nc = ids.size() / 2;
-  std::vector<Eigen::Vector2d> slip;
-  std::vector<Eigen::Matrix<double, 1, 1>> roll;
-  get_rows(a, prefix + "contact_slip", nc, slip);
-  get_rows(a, prefix + "contact_roll", nc, roll);
-  for (std::size_t k = 0; k < nc; ++k) c.contacts.push_back({ids[2 * k], ids[2 * k + 1], slip[k], roll[k]});
-  a.get_int(prefix + "wall_active", c.wall_active);
-  c.time = a.scalar(prefix + "time");
-  c.dt_override = a.scalar(prefix + "dt_override");
-  const auto& counters = a.i64_at(prefix + "counters", 3);
-  c.steps = static_cast<std::uint64_t>(counters[0]);
-  c.rebuilds = static_cast<std::uint64_t>(counters[1]);
-  c.pair_evals = static_cast<std::uint64_t>(counters[2]);
-  const auto& flags = a.i64_at(prefix + "flags", 3);
-  c.forces_valid = flags[0] != 0;
-  c.have_gravity = flags[1] != 0;
-  c.had_load = flags[2] != 0;
-  const auto& lg = a.f64_at(prefix + "last_gravity", 2);
-  c.last_gravity = Eigen::Vector2d(lg[0], lg[1]);
-  try {
-    dem_.restore(c);
-  } catch (const std::invalid_argument& e) {
-    throw io::ArchiveError(e.what());
-  }
-  get_doubles(a, prefix + "rest_time", n, slow_);
-  get_rows(a, prefix + "rest_anchor", n, anchor_);
-  const std::size_t nid = a.i64_at(prefix + "u_prev_set").size();
-  get_rows(a, prefix + "u_prev", nid, u_prev_);
-  a.get_int(prefix + "u_prev_set", u_prev_t_);
-  dt_prev_ = a.scalar(prefix + "dt_prev");
+void GrainPhase::set_state(State s) {
+  dem_.restore(s.dem);
+  slow_ = std::move(s.rest_time);
+  anchor_ = std::move(s.rest_anchor);
+  u_prev_ = std::move(s.u_prev);
+  u_prev_t_ = std::move(s.u_prev_set);
+  dt_prev_ = s.dt_prev;
 }
 
 }  // namespace scour::coupling

@@ -4,7 +4,6 @@
 // x column a particle stands in) is computed once. Particles are found by their stable id,
 // so the particle store may be permuted and compacted freely between steps.
 #include "scour/fluid/particles.hpp"
-#include "scour/io/archive.hpp"
 
 #include <span>
 #include <string>
@@ -51,10 +50,17 @@ class MovableBed {
   // Bottom of each column's initial bed (lowest particle centre minus half a spacing).
   std::span<const double> column_base() const { return column_base_; }
 
-  // Restart: what move_slot changes (slot positions, columns, neighbour tables), under
-  // `prefix`; the rest is rebuilt from the case. Throws io::ArchiveError on a mismatch.
-  void save(io::Archive& a, const std::string& prefix) const;
-  void restore(const io::Archive& a, const std::string& prefix);
+  // Restart state: what move_slot changes (slot positions, columns, neighbour tables); the
+  // rest is rebuilt from the case. set_state takes a state of this bed's shape (as state()
+  // gives it: one entry per slot, columns and neighbours in range; the checkpoint module
+  // checks that before).
+  struct State {
+    std::vector<Vec2> position;
+    std::vector<int> column;
+    std::vector<std::vector<int>> neighbours;
+  };
+  State state() const { return {x_, column_, nbr_}; }
+  void set_state(State s);
 
  private:
   double l0_ = 0;

@@ -6,7 +6,6 @@
 // ring buffers and applies the rules once per MPS step.
 #include "scour/coupling/bed.hpp"
 #include "scour/fluid/neighbour_grid.hpp"
-#include "scour/io/archive.hpp"
 
 #include <span>
 #include <string>
@@ -104,10 +103,20 @@ class ErosionModel {
   long total_shear() const { return total_shear_; }
   long total_impact() const { return total_impact_; }
 
-  // Restart (checkpoint.h5): the averaging windows, slopes and totals under `prefix`. The
-  // bed geometry itself is rebuilt from the case; restore checks that it has as many slots.
-  void save(io::Archive& a, const std::string& prefix) const;
-  void restore(const io::Archive& a, const std::string& prefix);
+  // Restart state: the averaging windows, slopes and totals, and the bed's own state. The
+  // bed geometry itself is rebuilt from the case. set_state takes a state of this model's
+  // shape (as state() gives it; the checkpoint module checks that before).
+  struct State {
+    std::vector<double> ring_u, ring_v;  // slot-major rings of u_b and v_b samples
+    std::vector<long> samples;
+    std::vector<double> theta;
+    std::vector<Vec2> flow;
+    bool slopes_dirty = true;
+    long total_shear = 0, total_impact = 0;
+    MovableBed::State bed;
+  };
+  State state() const;
+  void set_state(State s);
 
  private:
   void update_slopes(const fluid::Particles<2>& p);

@@ -11,7 +11,6 @@
 // The DEM store holds the moving grains and, as fixed grains, only the wall and bed
 // particles within reach of one: its work scales with the moving grains, not with the bed.
 #include "scour/coupling/erosion.hpp"
-#include "scour/io/archive.hpp"
 #include "scour/fluid/particles.hpp"
 #include "scour/sediment/dem_solver.hpp"
 
@@ -85,11 +84,20 @@ class GrainPhase {
   const Eigen::Vector2d& pressure_force(std::size_t k) const { return fp_[k]; }
   double voidage(std::size_t k) const { return eps_[k]; }
 
-  // Restart (checkpoint.h5): the DEM state with its contact histories, the resettlement
-  // clocks and anchors and the previous step's water velocities, under `prefix`. Restore
-  // throws io::ArchiveError on a missing or ill-sized entry.
-  void save(io::Archive& a, const std::string& prefix) const;
-  void restore(const io::Archive& a, const std::string& prefix);
+  // Restart state: the DEM state with its contact histories, the resettlement clocks and
+  // anchors (one per DEM grain) and the previous step's water velocities by id (u_prev is 0
+  // where u_prev_set is 0). set_state throws std::invalid_argument when the DEM state does
+  // not fit (DemSolver::restore).
+  struct State {
+    sediment::DemCheckpoint<2> dem;
+    std::vector<double> rest_time;
+    std::vector<Eigen::Vector2d> rest_anchor;
+    std::vector<Eigen::Vector2d> u_prev;
+    std::vector<std::uint8_t> u_prev_set;
+    double dt_prev = 0;
+  };
+  State state() const;
+  void set_state(State s);
 
  private:
   static constexpr double kWaterContact = 0.85;  // × l0: grain-water contact distance (the fluid's collision distance)

@@ -1,43 +1,36 @@
 #pragma once
-// The coupled time loop (DESIGN.md "One coupled step"): the fluid step, then erosion
-// (pick-up) on the movable bed; the phases a scene does not need are listed by skipped().
-#include "scour/coupling/boundaries.hpp"
-#include "scour/coupling/erosion.hpp"
-#include "scour/coupling/grain_phase.hpp"
-#include "scour/coupling/probes.hpp"
+// The coupled time step (DESIGN.md "One coupled step"): the fluid step, then in 2D erosion on
+// the movable bed, the DEM grains and the open boundaries (PlanarParts), then the removal of
+// particles that left the domain. The phases a scene does not need are listed by skipped().
+#include "scour/coupling/planar_parts.hpp"
 #include "scour/fluid/fluid_solver.hpp"
-#include "scour/fluid/operators.hpp"
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace scour::coupling {
 
-// What becomes of a picked bed particle (DESIGN.md "SedimentMode"): pickup = a heavy MPS
-// particle that never rejoins the bed (the paper); dem = a DEM grain carried by the flow
-// that may settle and rejoin the bed (docs/coupling.md). 2D only.
-enum class SedimentMode { Pickup, Dem };
-
-struct SimulationConfig {
-  fluid::FluidParams fluid;
-  std::vector<ProbeSpec> probes;
-  int reorder_interval = 25;  // steps between sorts of the particle store (FluidSolver::store_order)
-  bool erosion_enabled = true;  // false: the movable bed stays put (a fixed bed, still measured)
-  // s: the pick-up rules neither sample nor fire before this time (the start-up transient of
-  // water released at rest on a lattice is not flow; erosion.start_time)
-  double erosion_start = 0.0;
-  ErosionParams erosion;
-  SedimentMode sediment_mode = SedimentMode::Pickup;
-  GrainParams grains;  // dem mode only
-  std::vector<Vec2> reference_bed;  // polyline for scour_depth; empty: the initial bed
-  std::vector<InflowSpec> inflows;  // 2D only
-  std::vector<OutflowSpec> outflows;  // 2D only
-  double time_end = 0;  // s; > 0: storage for every particle the inflows will add is reserved
-};
-
 struct Counts {
   std::size_t water = 0, sediment = 0, bed = 0, wall = 0, dummy = 0;
+};
+
+// Restart state of a simulation (checkpoint.h5 through the checkpoint module): everything
+// that evolves, so that a simulation built from the same case and given this state continues
+// bit for bit as the one it was taken from (same thread count).
+template <int D>
+struct SimulationState {
+  fluid::Particles<D> particles;  // every array; the pressure is the next solve's warm start
+  double time = 0;
+  long steps = 0;
+  fluid::DtLimit last_limit = fluid::DtLimit::Max;
+  std::size_t removed = 0, removed_sediment = 0, outflow_removed = 0, generated = 0;
+  double erosion_seconds = 0, boundary_seconds = 0, dem_seconds = 0;
+  int failed_solves = 0;                   // the fluid's consecutive non-converged solves
+  std::optional<fluid::SolverMemory> solver;  // solver.type = auto: its choice (none: probe anew)
+  std::vector<int> order;                  // the store order the next sort uses (FluidSolver::store_order)
+  PlanarState planar;
 };
 
 template <int D>
@@ -57,14 +50,15 @@ class Simulation {
   std::size_t removed_sediment() const { return removed_sediment_; }
   std::size_t outflow_removed() const { return outflow_removed_; }
   std::size_t generated() const { return generated_; }
-  bool has_inflow() const { return !inflow_.empty(); }
-  bool has_outflow() const { return !cfg_.outflows.empty(); }
+  bool has_inflow() const { return planar_.has_inflow(); }
+  bool has_outflow() const { return planar_.has_outflow(); }
   // Prescribed level of the first outflow at the current time (m); 0 without one.
-  double outflow_level() const;
-  // Wall seconds spent in erosion and in the open boundaries plus removal, since the start.
+  double outflow_level() const { return planar_.outflow_level(time_); }
+  // Wall seconds spent in erosion, in the grain phase (dem mode) and in the open boundaries
+  // plus removal, since the start.
   double erosion_seconds() const { return erosion_seconds_; }
   double boundary_seconds() const { return boundary_seconds_; }
-  double dem_seconds() const { return dem_seconds_; }  // grain phase (dem mode): forces, sub-steps, resettlement
+  double dem_seconds() const { return dem_seconds_; }
   fluid::DtLimit last_dt_limit() const { return last_limit_; }
   const fluid::Particles<D>& particles() const { return p_; }
   const fluid::FluidSolver<D>& fluid() const { return fluid_; }
@@ -73,47 +67,38 @@ class Simulation {
   const std::vector<ProbeSpec>& probes() const { return cfg_.probes; }
   void probe_values(std::vector<double>& out) const;
   std::vector<std::string> skipped() const;
-  void add_inactive(std::vector<std::string>& s) const;
 
   // The movable bed (2D cases with flag::movable_bed particles); null without one.
-  const ErosionModel* erosion() const { return erosion_.get(); }
+  const ErosionModel* erosion() const { return planar_.erosion(); }
   // Bed profile z_b at the column x of erosion()->bed(), current after every step.
-  std::span<const double> bed_z() const { return z_bed_; }
-  std::span<const double> bed_reference() const { return z_ref_; }
-  const ErosionReport& last_erosion() const { return last_erosion_; }
+  std::span<const double> bed_z() const { return planar_.bed_z(); }
+  std::span<const double> bed_reference() const { return planar_.bed_reference(); }
+  const ErosionReport& last_erosion() const { return planar_.last_erosion(); }
   // dem mode: the DEM grain phase (null in pickup mode, which builds no DEM state).
-  const GrainPhase* grains() const { return grains_.get(); }
-  const GrainReport& last_grains() const { return last_grains_; }
-  long total_resettled() const { return total_resettled_; }
+  const GrainPhase* grains() const { return planar_.grains(); }
+  const GrainReport& last_grains() const { return planar_.last_grains(); }
+  long total_resettled() const { return planar_.total_resettled(); }
 
-  // Restart (checkpoint.h5): everything that evolves, so that a simulation built from the
-  // same case and restored continues bit for bit as the one saved (same thread count): the
-  // particles (every array, the pressure being the next solve's warm start), time, steps,
-  // counters, the fluid's failed-solve count, the cell order of the next reorder, the
-  // erosion windows and bed profile and slots, the inflow columns, in dem mode the grain
-  // phase (DEM grains, contact histories, resettlement clocks).
-  void save(io::Archive& a) const;
-  // Throws io::ArchiveError when the checkpoint does not fit this simulation's case.
-  void restore(const io::Archive& a);
+  // Restart (coupling/checkpoint.hpp reads and writes these). set_state takes a state of this
+  // case's shape; it throws std::invalid_argument for a solver or DEM memory that does not fit.
+  SimulationState<D> state() const;
+  void set_state(SimulationState<D> s);
 
  private:
+  void prepare_initial();                   // the initial neighbour list and PND
+  void sort_store();                        // every reorder_interval steps
+  std::pair<double, fluid::DtLimit> step_size(double t_stop) const;
+  void remove_outside();                    // particles beyond the domain box or taken by an outflow
+  void add_inactive(std::vector<std::string>& s) const;
+
   SimulationConfig cfg_;
   fluid::Particles<D> p_, last_good_, scratch_;
   fluid::FluidSolver<D> fluid_;
+  PlanarParts<D> planar_;
   std::vector<int> order_;
   std::vector<std::uint8_t> keep_;
-  std::unique_ptr<ErosionModel> erosion_;
-  std::vector<double> z_bed_, z_ref_;
-  ErosionReport last_erosion_;
-  std::unique_ptr<GrainPhase> grains_;
-  GrainReport last_grains_;
-  long total_resettled_ = 0;
-  void erode();
   std::size_t removed_ = 0, removed_sediment_ = 0, outflow_removed_ = 0, generated_ = 0;
-  std::vector<Inflow> inflow_;
   double erosion_seconds_ = 0, boundary_seconds_ = 0, dem_seconds_ = 0;
-  void move_grains(double dt);
-  void remove_outside();
   double time_ = 0;
   long steps_ = 0;
   fluid::DtLimit last_limit_ = fluid::DtLimit::Max;

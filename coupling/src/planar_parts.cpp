@@ -1,0 +1,120 @@
+#include "scour/coupling/planar_parts.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace scour::coupling {
+
+namespace {
+bool has_movable_bed(std::span<const std::uint8_t> flags) {
+  return std::any_of(flags.begin(), flags.end(), [](std::uint8_t f) { return f & fluid::flag::movable_bed; });
+}
+}  // namespace
+
+PlanarParts<2>::PlanarParts(const SimulationConfig& cfg, fluid::Particles<2>& p)
+    : erosion_enabled_(cfg.erosion_enabled), erosion_start_(cfg.erosion_start), outflows_(cfg.outflows) {
+  const double l0 = cfg.fluid.spacing;
+  if (has_movable_bed(p.flags)) {
+    erosion_ = std::make_unique<ErosionModel>(cfg.erosion, l0, p);
+    bed_profile(erosion_->bed(), p, z_bed_);
+    z_ref_ = reference_profile(erosion_->bed(), cfg.reference_bed, z_bed_);
+  }
+  for (const auto& spec : cfg.inflows) {
+    inflow_.emplace_back(spec, l0);
+    inflow_.back().adopt(p);
+    if (cfg.time_end > 0) max_generated_ += inflow_.back().max_generated(0.0, cfg.time_end);
+  }
+  for (const auto& o : outflows_) o.validate();
+  if (cfg.sediment_mode != SedimentMode::Dem) return;
+  FluidConstants fc;
+  fc.spacing = l0;
+  fc.density = cfg.fluid.density;
+  fc.viscosity = cfg.fluid.viscosity;
+  fc.gravity = Vec2(cfg.fluid.gravity[0], cfg.fluid.gravity[1]);
+  fc.re_pnd = cfg.fluid.re_pnd;
+  grains_ = std::make_unique<GrainPhase>(cfg.grains, fc);
+  // Released grains get a bed slot, so that they can join the bed when they settle.
+  if (erosion_)
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.kind[i] == fluid::Kind::Sediment) erosion_->add_slot(p.id[i], p.position[i]);
+  grains_->adopt(p);
+}
+
+PlanarParts<3>::PlanarParts(const SimulationConfig& cfg, const fluid::Particles<3>& p) {
+  if (has_movable_bed(p.flags)) throw std::invalid_argument("movable beds are 2D only (the slope fit of eqs. 6-7 is a line)");
+  if (!cfg.inflows.empty() || !cfg.outflows.empty()) throw std::invalid_argument("inflow and outflow boundaries are 2D only");
+  if (cfg.sediment_mode == SedimentMode::Dem) throw std::invalid_argument("sediment.mode = dem is 2D only");
+}
+
+void PlanarParts<2>::erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid, double time) {
+  last_erosion_ = {};
+  if (!erosion_ || !erosion_enabled_ || time < erosion_start_) return;
+  if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
+  last_erosion_ = erosion_->apply(p, fluid.grid().list());
+  if (last_erosion_.picked_shear + last_erosion_.picked_impact > 0) bed_profile(erosion_->bed(), p, z_bed_);
+}
+
+void PlanarParts<2>::move_grains(fluid::Particles<2>& p, const fluid::Particles<2>& before,
+                                 fluid::FluidSolver<2>& fluid, double dt) {
+  last_grains_ = {};
+  if (!grains_) return;
+  const int adopted = last_erosion_.picked_shear + last_erosion_.picked_impact > 0 ? grains_->adopt(p) : 0;
+  if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
+  last_grains_ = grains_->step(p, before, fluid.grid().list(), dt, erosion_.get());
+  last_grains_.adopted = adopted;
+  total_resettled_ += last_grains_.resettled;
+  if (last_grains_.resettled > 0 && erosion_) bed_profile(erosion_->bed(), p, z_bed_);
+}
+
+std::size_t PlanarParts<2>::apply_inflows(fluid::Particles<2>& p, const fluid::Particles<2>& before, double time,
+                                          double dt) {
+  std::size_t generated = 0;
+  for (auto& in : inflow_) generated += in.apply(p, before, time, dt);
+  return generated;
+}
+
+std::size_t PlanarParts<2>::mark_outflows(const fluid::Particles<2>& p, double time,
+                                          std::span<std::uint8_t> keep) const {
+  std::size_t n = 0;
+  for (const auto& o : outflows_) n += mark_outflow(o, p, time, keep);
+  return n;
+}
+
+void PlanarParts<2>::forget_removed(const fluid::Particles<2>& p) {
+  if (grains_) grains_->forget_missing(p);
+}
+
+double PlanarParts<2>::outflow_level(double time) const {
+  return outflows_.empty() ? 0.0 : table_value(outflows_.front().level, time);
+}
+
+double PlanarParts<2>::bed_probe(const ProbeSpec& pr, const fluid::Particles<2>& p) const {
+  if (!erosion_) return 0.0;
+  const auto& bed = erosion_->bed();
+  return pr.type == ProbeType::ScourDepth ? scour_depth_max(bed.column_x(), z_ref_, z_bed_, pr.lo[0], pr.hi[0])
+                                          : bed_volume(bed, p, pr.lo[0], pr.hi[0]);
+}
+
+PlanarState PlanarParts<2>::state() const {
+  PlanarState s;
+  if (erosion_) {
+    s.erosion = erosion_->state();
+    s.z_bed = z_bed_;
+  }
+  for (const auto& in : inflow_) s.inflow_last_column.push_back(in.last_column());
+  if (grains_) s.grains = grains_->state();
+  s.total_resettled = total_resettled_;
+  return s;
+}
+
+void PlanarParts<2>::set_state(PlanarState s) {
+  if (erosion_) {
+    erosion_->set_state(std::move(*s.erosion));
+    z_bed_.assign(s.z_bed.begin(), s.z_bed.end());
+  }
+  for (std::size_t k = 0; k < inflow_.size(); ++k) inflow_[k].set_last_column(s.inflow_last_column[k]);
+  if (grains_) grains_->set_state(std::move(*s.grains));
+  total_resettled_ = s.total_resettled;
+}
+
+}  // namespace scour::coupling
