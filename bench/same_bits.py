@@ -1,13 +1,15 @@
 #!/usr/bin/python3
-"""Do two scour builds give the same results, bit for bit? Runs eight short cases with each
-and compares their final checkpoints.
+"""Do two scour builds give the same results, bit for bit? Runs fourteen short cases with each
+(every shipped case, some in several variants) and compares their final checkpoints.
 
     /usr/bin/python3 bench/same_bits.py OLD_EXE NEW_EXE [--out DIR] [--jobs 2] [--new-set key=value ...]
 
 The cases (docs/performance.md, "Same bits"): the backfill (dem) to 0.3 s, the seawall in
 pickup and in dem mode to 0.2 s, the erodible dam break to 0.3 s, the dam break to 0.15 s
 with `accurate`, with `hl` + `hs-ecs` + gradient correction and with the `mixed` source, and
-the settling grain to 0.2 s, each on the executable's default threads. Every dataset of
+the settling grain to 0.2 s, the dam break with `paper` to 0.15 s, the 2D tank to 0.2 s, the
+3D tank to 0.1 s, the falling slab to 0.1 s, and the dry column collapse and granular pile (whose
+snapshots are compared, as they write no checkpoint), each on the executable's default threads. Every dataset of
 checkpoint.h5 is compared byte for byte except the timing ones (wall seconds, phase seconds,
 the thread count). A dataset only in NEW's checkpoint (restart state a newer build adds) is
 listed but not a difference; one only in OLD's is. Prints one line per case (SAME, or DIFF and
@@ -37,7 +39,16 @@ CASES = [
      ["time.end=0.15", "fluid.laplacian=hl", "fluid.source=hs-ecs", "fluid.gradient_correction=true"]),
     ("dam_break_mixed", "dam_break.toml", ["time.end=0.15", "fluid.source=mixed"]),
     ("settling", "settling_grain.toml", ["time.end=0.2"]),
+    ("dam_break_paper", "dam_break.toml", ["time.end=0.15"]),
+    ("hydrostatic", "hydrostatic.toml", ["time.end=0.2"]),
+    ("hydrostatic_3d", "hydrostatic_3d.toml", ["time.end=0.1"]),
+    ("falling_slab", "falling_slab_erodible.toml", ["time.end=0.1"]),
+    ("column_collapse", "column_collapse.toml", ["time.end=0.1"]),
+    ("granular_pile", "granular_pile.toml", ["time.end=0.5"]),
 ]
+# Dry granular cases write no checkpoint: their snapshots (every array of every frame) are
+# compared instead.
+RESULT_FILES = ("checkpoint.h5", "particles.h5")
 # Datasets that hold timings or the machine's thread count, not results.
 SKIP = ("seconds", "wall", "timing", "out.threads")
 
@@ -103,7 +114,8 @@ def main():
             continue
         added = []
         # (with --new-set the case text differs by the added keys)
-        bad, count = differing(out / f"old_{name}" / "checkpoint.h5", out / f"new_{name}" / "checkpoint.h5", added,
+        result = next(f for f in RESULT_FILES if (out / f"old_{name}" / f).exists())
+        bad, count = differing(out / f"old_{name}" / result, out / f"new_{name}" / result, added,
                                ignore=("text/case",) if a.new_set else ())
         all_same = all_same and not bad
         print(f"{name}: " + ("SAME" if not bad else "DIFF " + ", ".join(bad[:6])) + f" ({count} datasets"

@@ -1,9 +1,9 @@
 #include "scour/fluid/fluid_solver.hpp"
 
 #include "scour/fluid/operators.hpp"
+#include "scour/fluid/scoped_timer.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -11,10 +11,6 @@
 namespace scour::fluid {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 inline std::ptrdiff_t ssize(std::size_t n) { return static_cast<std::ptrdiff_t>(n); }
 // The flags the neighbour build reads (skip_inactive's seeds and the movable bed).
 constexpr std::uint8_t kListFlags = flag::driven | flag::movable_bed;
@@ -526,12 +522,57 @@ void FluidSolver<D>::store_order(const Particles<D>& p, std::vector<int>& order)
   grid_.slice_order(p.position, slice_axis(p), kStoreSlice * params_.spacing, order);
 }
 
+// The semi-implicit step (PAPER.md §2), one call per phase; each phase's wall time goes to
+// its PhaseTimes entry.
 template <int D>
 StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
   StepReport rep;
   rep.dt = dt;
+  classify(p);  // who moves, who has a pressure, the density of each
+  {             // the neighbour list, kept across steps while it holds every pair within r_e
+    ScopedTimer timer(times_.grid);
+    if (!list_still_valid(p)) rebuild_list(p, rep);
+    inactive_sum_ += static_cast<double>(last_inactive_);
+    ++inactive_steps_;
+  }
+  {  // viscosity + gravity -> predicted velocities and positions; the collision model
+    ScopedTimer timer(times_.explicit_forces);
+    explicit_forces(p, dt);
+    if (params_.scheme.collision) rep.collisions = collide(p, dt);
+  }
+  if (moved_half_skin(p)) {  // the list no longer holds every pair at the predicted positions
+    ScopedTimer timer(times_.grid);
+    rebuild_list(p, rep);
+  }
+  {  // PND n*, the free surface, the source PND of grains and pore water (dem mode)
+    ScopedTimer timer(times_.pnd);
+    predicted_density(p, rep);
+  }
+  {  // the pressure Poisson equation: source, matrix, warm start from the last pressure
+    ScopedTimer timer(times_.assembly);
+    assemble_pressure(p, dt);
+  }
+  {
+    ScopedTimer timer(times_.solve);
+    rep.solve = solver_->solve(ppe_.A, ppe_.b, ppe_.x);
+  }
+  check_solve(rep, time + dt);
+  {  // the pressure gradient corrects velocities and positions; dynamic stabilisation
+    ScopedTimer timer(times_.correction);
+    rep.surface += correct(p, dt);
+    if (params_.scheme.dynamic_stabilisation) stabilise(p, dt);
+  }
+  if (params_.scheme.shifting != Shifting::None) {
+    ScopedTimer timer(times_.shifting);
+    shift(p);
+  }
+  check_state(p, time + dt);
+  return rep;
+}
+
+template <int D>
+void FluidSolver<D>::classify(const Particles<D>& p) {
   const std::size_t n = p.size();
-  const double l0 = params_.spacing;
   moving_.resize(n);
   has_p_.resize(n);
   unknown_.resize(n);
@@ -544,47 +585,75 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
     has_p_[i] = has_pressure(p.kind[i]);
     density_[i] = p.kind[i] == Kind::Sediment && moving_[i] ? params_.sediment_density : params_.density;
   }
+}
 
-  auto t0 = Clock::now();
-  if (!list_still_valid(p)) {
-    build_grid(p, params_.skip_inactive);
-    ++rep.grid_builds;
-  }
-  inactive_sum_ += static_cast<double>(last_inactive_);
-  ++inactive_steps_;
-  times_.grid += seconds_since(t0);
+template <int D>
+void FluidSolver<D>::rebuild_list(const Particles<D>& p, StepReport& rep) {
+  build_grid(p, params_.skip_inactive);
+  ++rep.grid_builds;
+}
 
-  t0 = Clock::now();
-  explicit_forces(p, dt);
-  if (params_.scheme.collision) rep.collisions = collide(p, dt);
-  times_.explicit_forces += seconds_since(t0);
-
-  // The list is valid at the predicted positions while no pair moved by more than the skin.
-  if (moved_half_skin(p)) {
-    t0 = Clock::now();
-    build_grid(p, params_.skip_inactive);
-    ++rep.grid_builds;
-    times_.grid += seconds_since(t0);
-  }
-
-  t0 = Clock::now();
+// n* at the predicted positions and the free surface. Driven particles (DEM grains): the
+// pressure does not move them, so their own row has no source; their pressure is the
+// neighbours' (harmonic) mean. Their PND keeps its value. Pore water (mark_pore_water) gets
+// no source either.
+template <int D>
+void FluidSolver<D>::predicted_density(Particles<D>& p, StepReport& rep) {
+  const std::size_t n = p.size();
+  const double l0 = params_.spacing;
   particle_number_density<D>(p.position, list_within(params_.re_pnd * l0), params_.re_pnd * l0, l0, p.pnd);
   detect_surface(p);
-  // Driven particles (DEM grains): the pressure does not move them, so their own row has no
-  // source; their pressure is the neighbours' (harmonic) mean. Their PND keeps its value.
-  const bool any_driven = std::any_of(p.flags.begin(), p.flags.end(), [](std::uint8_t f) { return f & flag::driven; });
-  source_pnd_ = any_driven;
-  if (any_driven) {
-    pnd_source_.assign(p.pnd.begin(), p.pnd.end());
-    for (std::size_t i = 0; i < n; ++i)
-      if (p.flags[i] & flag::driven) pnd_source_[i] = ref_pnd_.n0;
-    mark_pore_water(p);
-    for (std::size_t i = 0; i < n; ++i)
-      if (pore_[i]) pnd_source_[i] = ref_pnd_.n0, ++rep.pore_water;
-  }
-  times_.pnd += seconds_since(t0);
+  source_pnd_ = std::any_of(p.flags.begin(), p.flags.end(), [](std::uint8_t f) { return f & flag::driven; });
+  if (!source_pnd_) return;
+  pnd_source_.assign(p.pnd.begin(), p.pnd.end());
+  for (std::size_t i = 0; i < n; ++i)
+    if (p.flags[i] & flag::driven) pnd_source_[i] = ref_pnd_.n0;
+  mark_pore_water(p);
+  for (std::size_t i = 0; i < n; ++i)
+    if (pore_[i]) pnd_source_[i] = ref_pnd_.n0, ++rep.pore_water;
+}
 
-  t0 = Clock::now();
+// A row without a source of its own: a driven particle (grain), or pore water (dem mode).
+template <int D>
+bool FluidSolver<D>::sourceless(const Particles<D>& p, std::size_t i) const {
+  return (p.flags[i] & flag::driven) || (source_pnd_ && pore_[i]);
+}
+
+// HS (Khayyer & Gotoh 2009): A p = (ρ/(n0 Δt)) Dn*/Dt; ECS (Khayyer & Gotoh 2011) adds
+// α1 (ρ/(n0 Δt)) Dn/Dt + α2 (ρ/Δt²)(n - n0)/n0 with α1 = |(n - n0)/n0|, α2 = |Δt (Dn/Dt)/n0|.
+// n and Dn/Dt of the ECS terms are evaluated at the predicted state (n*, u*) like HS. The
+// source goes to extra_ (the PND term of assemble_ppe is then switched off).
+template <int D>
+void FluidSolver<D>::hs_ecs_source(const Particles<D>& p, double dt) {
+  const std::size_t n = p.size();
+  const double l0 = params_.spacing;
+  rate_.resize(n);
+  extra_.resize(n);
+  pnd_rate<D>(p.position, list_within(params_.re_pnd * l0), p.velocity, has_p_, params_.re_pnd * l0, l0, rate_);
+  const double n0 = ref_pnd_.n0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double err = (p.pnd[i] - n0) / n0;
+    const double a1 = std::abs(err), a2 = std::abs(dt * rate_[i] / n0);
+    extra_[i] = density_[i] / (n0 * dt) * (1.0 + a1) * rate_[i] + a2 * density_[i] / (dt * dt) * err;
+    if (sourceless(p, i)) extra_[i] = 0.0;
+  }
+}
+
+// The velocity divergence of the mixed source (Tanaka & Masunaga 2010), into div_.
+template <int D>
+void FluidSolver<D>::mixed_divergence(const Particles<D>& p) {
+  const std::size_t n = p.size();
+  const double l0 = params_.spacing;
+  div_.resize(n);
+  divergence<D>(p.position, list_within(params_.re_pnd * l0), p.velocity, has_p_, params_.re_pnd * l0, ref_pnd_.n0, l0, div_);
+  if (source_pnd_)
+    for (std::size_t i = 0; i < n; ++i)
+      if (sourceless(p, i)) div_[i] = 0.0;
+}
+
+template <int D>
+void FluidSolver<D>::assemble_pressure(const Particles<D>& p, double dt) {
+  const double l0 = params_.spacing;
   PpeInput in;
   in.re = params_.re_lap * l0;
   in.n0_lap = ref_lap_.n0;
@@ -597,56 +666,48 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
   in.higher_order = params_.scheme.laplacian == Laplacian::HigherOrder;
   in.sum_r2w_hl = ref_lap_.sum_r2w_hl;
   if (params_.scheme.source == Source::HsEcs) {
-    // HS (Khayyer & Gotoh 2009): A p = (ρ/(n0 Δt)) Dn*/Dt; ECS (Khayyer & Gotoh 2011) adds
-    // α1 (ρ/(n0 Δt)) Dn/Dt + α2 (ρ/Δt²)(n - n0)/n0 with α1 = |(n - n0)/n0|, α2 = |Δt (Dn/Dt)/n0|.
-    // We evaluate n and Dn/Dt of the ECS terms at the predicted state (n*, u*) like HS.
-    rate_.resize(n);
-    extra_.resize(n);
-    pnd_rate<D>(p.position, list_within(params_.re_pnd * l0), p.velocity, has_p_, params_.re_pnd * l0, l0, rate_);
-    const double n0 = ref_pnd_.n0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double err = (p.pnd[i] - n0) / n0;
-      const double a1 = std::abs(err), a2 = std::abs(dt * rate_[i] / n0);
-      extra_[i] = density_[i] / (n0 * dt) * (1.0 + a1) * rate_[i] + a2 * density_[i] / (dt * dt) * err;
-      if ((p.flags[i] & flag::driven) || (any_driven && pore_[i])) extra_[i] = 0.0;  // a grain's row has no source
-    }
+    hs_ecs_source(p, dt);
     in.relaxation = 0.0;
     in.extra_source = extra_;
   }
   std::span<const double> div;
   if (params_.scheme.source == Source::Mixed) {
-    div_.resize(n);
-    divergence<D>(p.position, list_within(params_.re_pnd * l0), p.velocity, has_p_, params_.re_pnd * l0, ref_pnd_.n0, l0, div_);
-    if (any_driven)
-      for (std::size_t i = 0; i < n; ++i)
-        if ((p.flags[i] & flag::driven) || pore_[i]) div_[i] = 0.0;
+    mixed_divergence(p);
     div = div_;
   }
   assemble_ppe<D>(p.position, grid_.list(), unknown_, dirichlet_, density_,
-                  any_driven ? std::span<const double>(pnd_source_) : std::span<const double>(p.pnd), div, in, ppe_);
+                  source_pnd_ ? std::span<const double>(pnd_source_) : std::span<const double>(p.pnd), div, in, ppe_);
   ppe_.x.resize(static_cast<Eigen::Index>(ppe_.particle_of.size()));
   for (std::size_t k = 0; k < ppe_.particle_of.size(); ++k)
     ppe_.x[static_cast<Eigen::Index>(k)] = p.pressure[static_cast<std::size_t>(ppe_.particle_of[k])];
-  times_.assembly += seconds_since(t0);
+}
 
-  t0 = Clock::now();
-  rep.solve = solver_->solve(ppe_.A, ppe_.b, ppe_.x);
-  times_.solve += seconds_since(t0);
+// A solve that did not converge is tolerated max_failed_solves - 1 times in a row (its
+// pressure is used); then, or at once for a non-finite one, the run stops.
+template <int D>
+void FluidSolver<D>::check_solve(StepReport& rep, double time) {
   rep.unknowns = static_cast<int>(ppe_.particle_of.size());
   rep.pinned_clusters = ppe_.pinned_clusters;
-  if (!rep.solve.converged || !std::isfinite(rep.solve.residual)) {
-    if (++failed_solves_ >= params_.max_failed_solves || !ppe_.x.allFinite()) {
-      std::ostringstream m;
-      m << "pressure Poisson equation did not converge (" << failed_solves_
-        << " solves in a row, last relative residual " << rep.solve.residual << " after "
-        << rep.solve.iterations << " iterations) at t = " << time + dt << " s";
-      throw StabilityError(m.str(), -1, {0, 0, 0});
-    }
-  } else {
+  if (rep.solve.converged && std::isfinite(rep.solve.residual)) {
     failed_solves_ = 0;
+    return;
   }
+  if (++failed_solves_ >= params_.max_failed_solves || !ppe_.x.allFinite()) {
+    std::ostringstream m;
+    m << "pressure Poisson equation did not converge (" << failed_solves_
+      << " solves in a row, last relative residual " << rep.solve.residual << " after "
+      << rep.solve.iterations << " iterations) at t = " << time << " s";
+    throw StabilityError(m.str(), -1, {0, 0, 0});
+  }
+}
 
-  t0 = Clock::now();
+// The solved pressure into the store (0 at the surface and at particles without a row;
+// clamped at 0 if the scheme says so), the free-surface flags, and the pressure-gradient
+// correction of velocity and position. Returns the number of surface particles.
+template <int D>
+int FluidSolver<D>::correct(Particles<D>& p, double dt) {
+  const std::size_t n = p.size();
+  const double l0 = params_.spacing;
   const bool clamp = params_.scheme.clamp_negative_pressure;
   int surface = 0;
 #pragma omp parallel for schedule(static, kParticleChunk) reduction(+ : surface)
@@ -660,7 +721,6 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
                                            (dirichlet_[i] ? flag::free_surface : 0));
     surface += dirichlet_[i];
   }
-  rep.surface += surface;
   gradient<D>(p.position, list_within(params_.re_pnd * l0), p.pressure, has_p_, moving_, params_.re_pnd * l0,
               ref_pnd_.n0, l0, params_.scheme.gradient, work_,
               params_.scheme.gradient_correction);
@@ -672,17 +732,7 @@ StepReport FluidSolver<D>::step(Particles<D>& p, double dt, double time) {
     p.velocity[i] += du;
     p.position[i] += dt * du;
   }
-  if (params_.scheme.dynamic_stabilisation) stabilise(p, dt);
-  times_.correction += seconds_since(t0);
-
-  if (params_.scheme.shifting != Shifting::None) {
-    t0 = Clock::now();
-    shift(p);
-    times_.shifting += seconds_since(t0);
-  }
-
-  check_state(p, time + dt);
-  return rep;
+  return surface;
 }
 
 template class FluidSolver<2>;

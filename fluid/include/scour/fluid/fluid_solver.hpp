@@ -120,10 +120,21 @@ class FluidSolver {
   static constexpr double kPoreSolidFraction = 2.0 / 3.0;
 
  private:
+  // ---- the phases of step(), in order ---------------------------------------------------
+  void classify(const Particles<D>& p);
+  void rebuild_list(const Particles<D>& p, StepReport& rep);
   void explicit_forces(Particles<D>& p, double dt);
   int collide(Particles<D>& p, double dt);
-  void detect_surface(const Particles<D>& p);
+  void predicted_density(Particles<D>& p, StepReport& rep);
+  void assemble_pressure(const Particles<D>& p, double dt);
+  void check_solve(StepReport& rep, double time);
+  int correct(Particles<D>& p, double dt);
   void check_state(const Particles<D>& p, double time) const;
+  // ---- parts of the phases --------------------------------------------------------------
+  void detect_surface(const Particles<D>& p);
+  void hs_ecs_source(const Particles<D>& p, double dt);
+  void mixed_divergence(const Particles<D>& p);
+  bool sourceless(const Particles<D>& p, std::size_t i) const;
   void build_grid(const Particles<D>& p, bool skip_inactive);
   // Whether the list of the last build still holds every pair within r_e at the current
   // positions (list_still_valid in fluid_solver.cpp says when).
