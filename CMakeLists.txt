@@ -39,7 +39,6 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(fmt REQUIRED)
 find_package(CGAL REQUIRED)
 
 # SuiteSparse 5.12 on Debian ships no CMake config.

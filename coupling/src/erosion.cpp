@@ -100,7 +100,7 @@ void ErosionModel::resize_slots() {
   samples_.resize(n, 0);
   theta_.resize(n, 0.0);
   flow_.resize(n, Vec2::Zero());
-  pick_.resize(n, 0);
+  pick_.resize(n, Pick::None);
 }
 
 void ErosionModel::update_slopes(const fluid::Particles<2>& p) {
@@ -142,7 +142,7 @@ ErosionReport ErosionModel::apply(fluid::Particles<2>& p, const fluid::Neighbour
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t ss = 0; ss < n; ++ss) {
     const auto s = static_cast<std::size_t>(ss);
-    pick_[s] = 0;
+    pick_[s] = Pick::None;
     const int ii = bed_.index(static_cast<int>(s));
     if (ii < 0) continue;
     const auto i = static_cast<std::size_t>(ii);
@@ -171,16 +171,16 @@ ErosionReport ErosionModel::apply(fluid::Particles<2>& p, const fluid::Neighbour
     const bool shear = (!e_.full_window || count >= nu) && shear_pickup(ring_mean(ru, count, nu), e_);
     const bool impact = count > skip && (!e_.full_window || count >= skip + nv) &&
                         impact_pickup(ring_mean(rv, count, nv), ring_mean(rv, count, nv, skip), e_);
-    pick_[s] = shear ? 1 : impact ? 2 : 0;
+    pick_[s] = shear ? Pick::Shear : impact ? Pick::Impact : Pick::None;
   }
 
   for (std::size_t s = 0; s < pick_.size(); ++s) {
-    if (!pick_[s]) continue;
+    if (pick_[s] == Pick::None) continue;
     const auto i = static_cast<std::size_t>(bed_.index(static_cast<int>(s)));
     p.kind[i] = fluid::Kind::Sediment;  // E_i = 3: released into the flow, never bed again
     p.flags[i] = static_cast<std::uint8_t>(p.flags[i] & ~fluid::flag::movable_bed);
     p.velocity[i] = e_.release == ReleaseVelocity::Flow ? flow_[s] : Vec2::Zero();
-    (pick_[s] == 1 ? rep.picked_shear : rep.picked_impact)++;
+    (pick_[s] == Pick::Shear ? rep.picked_shear : rep.picked_impact)++;
     expose(p, static_cast<int>(s), rep);
   }
   if (rep.picked_shear + rep.picked_impact > 0) {
@@ -211,7 +211,7 @@ int ErosionModel::resettle(fluid::Particles<2>& p, std::size_t i, const fluid::N
   slopes_dirty_ = true;
 
   // Cover check of the bed surface particles around the new one (eq. 5 over fixed particles).
-  const double re = re_pnd;
+  const double re = re_pnd * l0_;
   auto fixed_pnd = [&](std::size_t j) {
     double n = 0;
     for (int k : list.of(j)) {

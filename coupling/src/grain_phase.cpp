@@ -41,6 +41,14 @@ sediment::SleepParams no_sleep() {
 
 constexpr double kProxyReach = 2.0;  // × l0: fixed particles this close to a grain enter the DEM
 constexpr double kInnerRing = 1.5;   // × l0: inner radius of the ring that samples the undisturbed flow
+// Water inside the inner ring counts with its kernel weight times this: it decides the fluid
+// velocity only where no ring water is in reach (a grain in a thin film).
+constexpr double kFilmWeight = 1e-6;
+constexpr double kWaterContactDamping = 0.3;  // damping ratio of the grain-water contact's dashpot
+// The corrective matrix of the gradient at a grain is used where |det M| > this × |M|²;
+// below it the neighbour set is degenerate (a line of particles).
+constexpr double kDegenerateMatrix = 1e-6;
+bool invertible(const Eigen::Matrix2d& m) { return std::abs(m.determinant()) > kDegenerateMatrix * m.squaredNorm(); }
 
 }  // namespace
 
@@ -129,14 +137,27 @@ void GrainPhase::remove_unkept(const fluid::Particles<2>& p) {
   index_particles(p);
 }
 
+// The grain phase of one fluid step, one call per part.
 GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& before,
                              const fluid::NeighbourList& list, double dt, ErosionModel* erosion) {
   GrainReport rep;
   index_particles(p);
-  auto& g = dem_.grains();
+  gather_fixed_partners(p, list);         // 1. walls, bed and resting grains near a moving grain
+  fluid_at_grains(p, before, list);       // 2. fluid quantities at the grains, held over the sub-steps
+  find_squeezed_water(p, list);           // 3a. water a grain may trap against a solid
+  rep.substeps = run_substeps(p, dt);     // 3b. DEM sub-steps; drag from the current slip each one
+  return_impulses(p, list, rep);          // 4. the fluid impulse back to the water, exactly opposite
+  write_grains(p);                        // 5. the grains' new state into the fluid store
+  drain(p, list, rep);                    // 6. pore water drains by exchange with grains settling on it
+  resettle(p, list, dt, erosion, rep);    // 7. grains at rest rejoin the bed
+  remember_water(before, dt);             // 8. this step's water velocities, for the next acceleration
+  return rep;
+}
 
-  // 1. fixed partners: the DEM holds the mobile grains and, as fixed grains, the non-moving
-  //    particles (walls, bed, resettled grains) within kProxyReach of a mobile grain
+// The DEM holds the mobile grains and, as fixed grains, the non-moving particles (walls, bed,
+// resettled grains) within kProxyReach of a mobile grain; then every per-grain buffer fits.
+void GrainPhase::gather_fixed_partners(const fluid::Particles<2>& p, const fluid::NeighbourList& list) {
+  auto& g = dem_.grains();
   want_.clear();
   const double rp2 = kProxyReach * kProxyReach * l0_ * l0_;
   for (std::size_t k = 0; k < g.size(); ++k) {
@@ -178,30 +199,22 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
   load_.resize(ng);
   eps_.resize(ng);
   wet_.resize(ng);
+}
 
-  // 2. fluid quantities at the grains, held over the sub-steps
-  fluid_at_grains(p, before, list);
-
-  // 3. DEM sub-steps at the contact time step; drag from the current slip each sub-step
-  const int n = std::max(1, static_cast<int>(std::ceil(dt / dem_.stable_dt() - 1e-9)));
-  const double h = dt / n;
-  dem_.set_dt(h);
-  for (std::size_t k = 0; k < ng; ++k) {
-    v0_[k] = g.velocity[k];
-    impulse_[k].setZero();
-  }
-  // Water particles a grain may squeeze against a solid (within reach of a contact during this
-  // step, with a wall, bed or grain particle closer than l0 behind them): the grain-water
-  // contact keeps a grain from ploughing into water it would trap against the bed. In open
-  // water the grain moves through the water by drag and pressure alone.
+// Water particles a grain may squeeze against a solid (within reach of a contact during this
+// step, with a wall, bed or grain particle closer than l0 behind them): the grain-water
+// contact keeps a grain from ploughing into water it would trap against the bed. In open
+// water the grain moves through the water by drag and pressure alone.
+void GrainPhase::find_squeezed_water(const fluid::Particles<2>& p, const fluid::NeighbourList& list) {
+  const auto& g = dem_.grains();
   close_.clear();
-  for (const auto& w : contact_water_) water_slot_[static_cast<std::size_t>(w.water)] = -1;
-  contact_water_.clear();
+  for (const auto& w : squeezed_) water_slot_[static_cast<std::size_t>(w.water)] = -1;
+  squeezed_.clear();
   water_walls_.clear();
   water_slot_.resize(p.size(), -1);
   const double dc = kWaterContact * l0_;
   const double reach2 = (dc + 0.5 * l0_) * (dc + 0.5 * l0_);
-  for (std::size_t k = 0; k < ng; ++k) {
+  for (std::size_t k = 0; k < g.size(); ++k) {
     if (g.fixed[k]) continue;
     const auto i = static_cast<std::size_t>(index_of_id_[static_cast<std::size_t>(g.id[k])]);
     for (int j : list.of(i)) {
@@ -217,8 +230,8 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
       if (!backed) continue;
 
       if (water_slot_[jj] < 0) {
-        water_slot_[jj] = static_cast<int>(contact_water_.size());
-        contact_water_.push_back({j, p.velocity[jj], V2::Zero(), V2::Zero(), V2::Zero()});
+        water_slot_[jj] = static_cast<int>(squeezed_.size());
+        squeezed_.push_back({j, p.velocity[jj], V2::Zero(), V2::Zero(), V2::Zero()});
         // the water's own contacts with the non-moving solids (wall, bed, resettled grains):
         // squeezed by a grain, it must not be pushed into them within the step
         for (int q : list.of(jj)) {
@@ -236,8 +249,24 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
       close_.push_back({static_cast<int>(k), water_slot_[jj], std::min(dc, d0 + gp_.max_overlap * l0_)});
     }
   }
+}
+
+// The DEM sub-steps at the contact time step over dt; returns their number. Each sub-step:
+// the grain-water contacts, the walls' reaction on squeezed water, then the fluid force on
+// every wet grain (pressure, drag from the current slip, added mass) as the DEM's load.
+int GrainPhase::run_substeps(const fluid::Particles<2>& p, double dt) {
+  auto& g = dem_.grains();
+  const std::size_t ng = g.size();
+  const int n = std::max(1, static_cast<int>(std::ceil(dt / dem_.stable_dt() - 1e-9)));
+  const double h = dt / n;
+  dem_.set_dt(h);
+  for (std::size_t k = 0; k < ng; ++k) {
+    v0_[k] = g.velocity[k];
+    impulse_[k].setZero();
+  }
+  const double dc = kWaterContact * l0_;
   const double kw = dem_.contact().stiffness;
-  const double cw = 2.0 * 0.3 * std::sqrt(kw * m_w_);
+  const double cw = 2.0 * kWaterContactDamping * std::sqrt(kw * m_w_);
   for (int s = 0; s < n; ++s) {
     for (std::size_t k = 0; k < ng; ++k) load_[k].setZero();
     // Two bodies: the water particle moves with the contact impulses it received so far in
@@ -246,10 +275,10 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
     // still over the sub-steps and handing it the whole impulse afterwards made the grain
     // bounce off an immovable particle that then flew off with several times the grain's
     // kinetic energy.
-    for (auto& w : contact_water_) w.force.setZero();
+    for (auto& w : squeezed_) w.force.setZero();
     for (const auto& c : close_) {
       const auto k = static_cast<std::size_t>(c.grain);
-      auto& w = contact_water_[static_cast<std::size_t>(c.slot)];
+      auto& w = squeezed_[static_cast<std::size_t>(c.slot)];
       const V2 r = g.position[k] - (p.position[static_cast<std::size_t>(w.water)] + w.shift);
       const double dist = r.norm();
       if (dist >= c.rest || dist == 0.0) continue;
@@ -261,14 +290,14 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
       w.from_grains -= h * f;
     }
     for (const auto& c : water_walls_) {
-      auto& w = contact_water_[static_cast<std::size_t>(c.slot)];
+      auto& w = squeezed_[static_cast<std::size_t>(c.slot)];
       const V2 r = p.position[static_cast<std::size_t>(w.water)] + w.shift - p.position[static_cast<std::size_t>(c.solid)];
       const double dist = r.norm();
       if (dist >= dc || dist == 0.0) continue;
       const V2 nrm = r / dist;
       w.force += std::max(0.0, kw * (dc - dist) - cw * w.velocity.dot(nrm)) * nrm;  // a wall reaction
     }
-    for (auto& w : contact_water_) {
+    for (auto& w : squeezed_) {
       w.velocity += (h / m_w_) * w.force;
       w.shift += h * (w.velocity - p.velocity[static_cast<std::size_t>(w.water)]);
     }
@@ -277,9 +306,9 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
         load_[k].setZero();
         continue;
       }
-      if (wet_[k] != 1) {  // no water around: no added mass, so m_s dv/dt = m_s g + F_p
+      if (wet_[k] != Wetting::Wet) {  // no water around: no added mass, so m_s dv/dt = m_s g + F_p
         load_[k] += (m_s_ + m_a_) * (fc_.gravity + fp_[k] / m_s_);
-        if (wet_[k] == 2) impulse_[k] += h * fp_[k];
+        if (wet_[k] == Wetting::Pack) impulse_[k] += h * fp_[k];
         continue;
       }
       const V2 slip = uf_[k] - g.velocity[k];
@@ -290,11 +319,14 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
     dem_.step(V2::Zero(), sediment::ExternalLoad<2>{load_, {}});
   }
   dem_.set_dt(0.0);
-  rep.substeps = n;
+  return n;
+}
 
-  // 4. the fluid impulse on each wet grain, exactly opposite to its water neighbours; the
-  //    grain-water contact impulses to the water particles they acted on
-  for (const auto& w : contact_water_) {
+// The fluid impulse on each wet grain goes to its water neighbours, kernel-weighted and
+// exactly opposite; the grain-water contact impulses go to the water particles they acted on.
+void GrainPhase::return_impulses(fluid::Particles<2>& p, const fluid::NeighbourList& list, GrainReport& rep) {
+  const auto& g = dem_.grains();
+  for (const auto& w : squeezed_) {
     const auto j = static_cast<std::size_t>(w.water);
     rep.wall_on_water += m_w_ * (w.velocity - p.velocity[j]) - w.from_grains;
     p.velocity[j] = w.velocity;
@@ -303,9 +335,9 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
     rep.impulse_on_grains -= w.from_grains;
   }
   const double re2 = re_f_ * re_f_;
-  for (std::size_t k = 0; k < ng; ++k) {
-    if (g.fixed[k] || !wet_[k]) continue;
-    if (wet_[k] == 2) {  // buoyancy in a pack without water in reach: nobody to give it back to
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    if (g.fixed[k] || wet_[k] == Wetting::Dry) continue;
+    if (wet_[k] == Wetting::Pack) {  // buoyancy in a pack without water in reach: nobody to give it back to
       rep.unmatched += impulse_[k];
       continue;
     }
@@ -334,22 +366,20 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
       rep.impulse_on_water += m_w_ * du;
     }
   }
+}
 
-  // 5. the grains' new state into the fluid store
-  for (std::size_t k = 0; k < ng; ++k) {
+void GrainPhase::write_grains(fluid::Particles<2>& p) const {
+  const auto& g = dem_.grains();
+  for (std::size_t k = 0; k < g.size(); ++k) {
     if (g.fixed[k]) continue;
     const auto i = static_cast<std::size_t>(index_of_id_[static_cast<std::size_t>(g.id[k])]);
     p.position[i] = g.position[k];
     p.velocity[i] = g.velocity[k];
   }
+}
 
-  // 6. pore water drains by exchange with the grains settling onto it
-  drain(p, list, rep);
-
-  // 7. resettlement
-  resettle(p, list, dt, erosion, rep);
-
-  // 8. this step's starting water velocities, by id, for the next step's fluid acceleration
+// This step's starting water velocities, by id, for the next step's fluid acceleration.
+void GrainPhase::remember_water(const fluid::Particles<2>& before, double dt) {
   const auto nid = static_cast<std::size_t>(std::max<std::int64_t>(before.next_id, 0));
   u_prev_.resize(nid);
   u_prev_t_.assign(nid, 0);
@@ -360,7 +390,6 @@ GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& 
     u_prev_t_[id] = 1;
   }
   dt_prev_ = dt;
-  return rep;
 }
 
 void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Particles<2>& before,
@@ -375,7 +404,7 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
     af_[k].setZero();
     fp_[k].setZero();
     eps_[k] = 1.0;
-    wet_[k] = 0;
+    wet_[k] = Wetting::Dry;
     if (g.fixed[k]) continue;
     const auto i = static_cast<std::size_t>(index_of_id_[static_cast<std::size_t>(g.id[k])]);
     const V2 xi = p.position[i];
@@ -393,7 +422,7 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
         // own displacement flow (a dipole) averages out; the nearest ring moves with the grain.
         // Water only inside r_in (a grain in a thin film): kernel weights there.
         const bool ring = r2 >= ri2;
-        const double w = ring ? 1.0 : 1e-6 * fluid::weight(d, re_f_);
+        const double w = ring ? 1.0 : kFilmWeight * fluid::weight(d, re_f_);
         sw += w;
         u += w * p.velocity[jj];
         // total acceleration over the previous coupled step (fluid step and grain reactions)
@@ -413,13 +442,13 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
     if (sw <= 0) {
       // No water in reach: in air (p = 0) no fluid force; inside a submerged pack of grains
       // (p > 0, the pressure carried through the pack) the buoyancy of the solved field.
-      if (pi > 0 && std::abs(m.determinant()) > 1e-6 * m.squaredNorm()) {
+      if (pi > 0 && invertible(m)) {
         fp_[k] = -vol_ * (m.inverse() * grad);
-        wet_[k] = 2;
+        wet_[k] = Wetting::Pack;
       }
       continue;
     }
-    wet_[k] = 1;
+    wet_[k] = Wetting::Wet;
     uf_[k] = u / sw;
     af_[k] = a / sw;
     if (gp_.pressure_gradient == PressureGradient::Flow) {
@@ -428,7 +457,7 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
       fp_[k] = fc_.density * vol_ * (af_[k] - fc_.gravity);
     } else {
       V2 gp = V2::Zero();
-      if (std::abs(m.determinant()) > 1e-6 * m.squaredNorm()) gp = m.inverse() * grad;
+      if (invertible(m)) gp = m.inverse() * grad;
       else gp = (2.0 / n0_pnd_) * grad;  // degenerate neighbour set: the plain eq. (2)
       fp_[k] = -vol_ * gp;  // −V ∇p of the solved pressure field at the grain
     }

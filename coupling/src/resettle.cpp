@@ -116,7 +116,7 @@ void GrainPhase::resettle(fluid::Particles<2>& p, const fluid::NeighbourList& li
     }
     for (int m : cluster_) {
       const auto i = static_cast<std::size_t>(index_of_id_[static_cast<std::size_t>(g.id[static_cast<std::size_t>(m)])]);
-      rep.covered += erosion->resettle(p, i, list, fc_.re_pnd * l0_, n0_pnd_, gp_.cover_ratio);
+      rep.covered += erosion->resettle(p, i, list, fc_.re_pnd, n0_pnd_, gp_.cover_ratio);
     }
   }
 }

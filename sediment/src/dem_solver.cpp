@@ -215,16 +215,11 @@ int DemSolver<D>::advance(double dt_total, const V& gravity, const ExternalLoad<
   // a sleeper whose external force changed noticeably is no longer in balance
   if (sp_.enabled && !load.force.empty()) {
     const double g = gravity.norm();
-    bool any = false;
     for (std::size_t i = 0; i < g_.size(); ++i) {
       if (!g_.sleeping[i]) continue;
       const double tol = sp_.wake_force * g_.mass[i] * (g > 0.0 ? g : 9.81);
-      if ((load.force[i] - ext_at_sleep_[i]).squaredNorm() > tol * tol) {
-        activate(static_cast<int>(i), gravity, load);
-        any = true;
-      }
+      if ((load.force[i] - ext_at_sleep_[i]).squaredNorm() > tol * tol) activate(static_cast<int>(i), gravity, load);
     }
-    (void)any;
   }
   const double base = this->dt();
   const int n = std::max(1, static_cast<int>(std::ceil(dt_total / base - 1e-9)));

@@ -93,8 +93,9 @@ class ErosionModel {
   // that are no longer exposed become inner particles (Dummy): a surface particle is covered
   // when the PND of the fixed particles around it reaches cover_ratio n0 (the inner rows of
   // the initial lattice have 0.99 n0, its top row 0.68 n0) and no water particle is closer
-  // to it than 1.5 spacings. `list` is a neighbour list of p
-  // (cutoff >= 2.1 l0). Returns the number of particles covered.
+  // to it than 1.5 spacings. `re_pnd` (× l0, as FluidParams::re_pnd) and `n0` are the PND's
+  // radius and lattice value; `list` is a neighbour list of p (cutoff >= re_pnd l0). Returns
+  // the number of particles covered.
   int resettle(fluid::Particles<2>& p, std::size_t i, const fluid::NeighbourList& list, double re_pnd,
                double n0, double cover_ratio);
 
@@ -131,7 +132,8 @@ class ErosionModel {
   std::vector<long> samples_;      // samples since the slot became surface
   std::vector<double> theta_;
   std::vector<Vec2> flow_;         // mean near-bed water velocity of the last sample
-  std::vector<std::uint8_t> pick_; // 0 none, 1 shear, 2 impact
+  enum class Pick : std::uint8_t { None, Shear, Impact };  // the rule that picked a slot this step
+  std::vector<Pick> pick_;
   std::vector<std::vector<Vec2>> scratch_;  // per thread: fit points / water velocities
   std::vector<int> near_;                   // resettle: slots near the new bed particle
   bool slopes_dirty_ = true;

@@ -76,9 +76,6 @@ class GrainPhase {
 
   std::size_t moving() const;  // mobile DEM grains
   const sediment::DemSolver<2>& dem() const { return dem_; }
-  double water_mass() const { return m_w_; }      // ρ l0³ (2D: a slab one spacing deep)
-  double grain_mass() const { return m_s_; }      // ρ_s π d³/6
-  double grain_volume() const { return vol_; }    // π d³/6
   // Fluid quantities at grain k (DEM index) of the last step.
   const Eigen::Vector2d& fluid_velocity(std::size_t k) const { return uf_[k]; }
   const Eigen::Vector2d& pressure_force(std::size_t k) const { return fp_[k]; }
@@ -101,19 +98,32 @@ class GrainPhase {
 
  private:
   static constexpr double kWaterContact = 0.85;  // × l0: grain-water contact distance (the fluid's collision distance)
-  void index_particles(const fluid::Particles<2>& p);
+  // ---- the parts of step(), in order ------------------------------------------------------
+  void gather_fixed_partners(const fluid::Particles<2>& p, const fluid::NeighbourList& list);
   void remove_unkept(const fluid::Particles<2>& p);
   void fluid_at_grains(const fluid::Particles<2>& p, const fluid::Particles<2>& before,
                        const fluid::NeighbourList& list);
+  void find_squeezed_water(const fluid::Particles<2>& p, const fluid::NeighbourList& list);
+  int run_substeps(const fluid::Particles<2>& p, double dt);
+  void return_impulses(fluid::Particles<2>& p, const fluid::NeighbourList& list, GrainReport& rep);
+  void write_grains(fluid::Particles<2>& p) const;
   // Pore-water drainage (drain.cpp): a grain takes the place of trapped water below it, the water its.
   void drain(fluid::Particles<2>& p, const fluid::NeighbourList& list, GrainReport& rep);
   // Resettlement (resettle.cpp): grains at rest, carried by their contacts, rejoin the bed.
   void resettle(fluid::Particles<2>& p, const fluid::NeighbourList& list, double dt, ErosionModel* erosion,
                 GrainReport& rep);
+  void remember_water(const fluid::Particles<2>& before, double dt);
+  // ---- bookkeeping -------------------------------------------------------------------------
+  void index_particles(const fluid::Particles<2>& p);
 
   GrainParams gp_;
   FluidConstants fc_;
-  double l0_, m_s_, m_a_, vol_, m_w_, n0_pnd_, re_f_;
+  double l0_;
+  double m_s_;     // grain mass ρ_s π d³/6
+  double m_a_;     // added mass C_m ρ π d³/6
+  double vol_;     // grain volume π d³/6
+  double m_w_;     // water particle mass ρ l0³ (2D: a slab one spacing deep)
+  double n0_pnd_, re_f_;
   sediment::DemSolver<2> dem_;
 
   // Buffers (resized, never shrunk).
@@ -124,28 +134,32 @@ class GrainPhase {
   std::vector<Eigen::Vector2d> uf_, af_, fp_, v0_, impulse_, load_;
   std::vector<double> eps_, slow_;  // slow_: time at rest near anchor_, -1 none
   std::vector<Eigen::Vector2d> anchor_;
-  std::vector<std::uint8_t> wet_;
+  // How the fluid acts on a grain this step (fluid_at_grains): no fluid (in air), water in
+  // reach (drag, added mass, pressure), or in a submerged pack without water in reach (the
+  // buoyancy of the solved pressure only).
+  enum class Wetting : std::uint8_t { Dry, Wet, Pack };
+  std::vector<Wetting> wet_;
   std::vector<int> touching_;
   std::vector<Eigen::Vector2d> normals_;  // support normals of the grain being tested for resettlement
   std::vector<std::pair<double, int>> cand_;  // drain: (cosine below the grain, fluid index) of trapped water
   std::vector<int> cluster_;              // DEM indices of a resting cluster that rejoins the bed
   std::vector<std::uint8_t> swapped_;  // fluid index -> took part in a pore-water exchange this step
-  struct WaterContact {
-    int grain, slot;  // DEM index of the grain, index into contact_water_
+  struct GrainWaterPair {  // a grain-water contact of this step
+    int grain, slot;  // DEM index of the grain, index into squeezed_
     double rest;      // distance below which the contact pushes (<= kWaterContact l0)
   };
-  struct ContactWater {   // a water particle in reach of a grain-water contact this step
+  struct SqueezedWater {  // a water particle in reach of a grain-water contact this step
     int water;            // index in the fluid store
     Eigen::Vector2d velocity, shift, force;  // over the sub-steps: velocity, displacement, force
     Eigen::Vector2d from_grains;             // impulse of the grain contacts on it
   };
-  std::vector<WaterContact> close_;
-  std::vector<ContactWater> contact_water_;
-  struct WaterWall {  // a contact water particle and a non-moving solid particle near it
-    int slot, solid;  // contact_water_ slot, fluid index of the solid
+  std::vector<GrainWaterPair> close_;
+  std::vector<SqueezedWater> squeezed_;
+  struct WaterWall {  // a squeezed water particle and a non-moving solid particle near it
+    int slot, solid;  // squeezed_ slot, fluid index of the solid
   };
   std::vector<WaterWall> water_walls_;
-  std::vector<int> water_slot_;  // fluid index -> contact_water_ slot, -1 none
+  std::vector<int> water_slot_;  // fluid index -> squeezed_ slot, -1 none
   std::vector<Eigen::Vector2d> u_prev_;  // water velocity at the start of the previous step, by id
   std::vector<std::uint8_t> u_prev_t_;   // u_prev_ holds a value for this id
   double dt_prev_ = 0;

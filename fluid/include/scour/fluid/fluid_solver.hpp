@@ -39,11 +39,11 @@ struct FluidParams {
   double outside_margin = 20.0;    // × l0: a moving particle this far beyond the domain box is a blow-up
   std::array<double, 3> domain_lo{-1e9, -1e9, -1e9};  // particles outside are removed (counted)
   std::array<double, 3> domain_hi{1e9, 1e9, 1e9};
-  int max_failed_solves = 5;
+  int max_failed_solves = 5;       // consecutive non-converged PPE solves that stop the run
   // Wall, dummy and bed particles with no water, sediment or DEM grain within two grid cells
   // ((re_lap + skin) l0 each) are left out of the step's neighbour grid and every operator:
   // they cannot touch the flow in this step. Their PND reads 0 and their pressure 0.
-  bool skip_inactive = false;       // consecutive non-converged PPE solves that stop the run
+  bool skip_inactive = false;
   StoreOrder store_order = StoreOrder::Slices;  // how the store is sorted every few steps (store_order())
   void validate() const;           // throws std::invalid_argument naming the parameter
 };
@@ -95,7 +95,7 @@ class FluidSolver {
   // slices of kStoreSlice l0 across the longest side of the water's bounding box (of all
   // particles' without water), so that the PPE rows come in the order of a line sweeping the
   // flow, which cg-ssor's sweeps converge best in (docs/performance.md, "The store sorted in
-  // slices"); Cells, by neighbour-grid cell (before 2026-12-21).
+  // slices"); Cells, by neighbour-grid cell.
   void store_order(const Particles<D>& p, std::vector<int>& order) const;
   static constexpr double kStoreSlice = 0.25;
   // The axis store_order slices across: the longest side of the water's bounding box.
@@ -103,9 +103,7 @@ class FluidSolver {
   const PhaseTimes& times() const { return times_; }
   // Rebuilds the neighbour list at the current positions (also used by probes and erosion).
   void rebuild_neighbours(const Particles<D>& p);
-  // Fixed particles left out of the last step's grid (skip_inactive), and the running sum over
-  // steps (for the mean in the summary).
-  std::size_t last_inactive() const { return last_inactive_; }
+  // Fixed particles left out of the grid (skip_inactive), on average over the steps so far.
   double mean_inactive() const { return inactive_steps_ ? inactive_sum_ / inactive_steps_ : 0.0; }
   // Consecutive non-converged PPE solves so far (restart state).
   int failed_solves() const { return failed_solves_; }

@@ -18,7 +18,7 @@ enum class Kind : std::int8_t { WallSurface = 0, Dummy = 1, Water = 2, Sediment 
 namespace flag {
 inline constexpr std::uint8_t movable_bed = 1u << 0;  // wall/dummy particle that erosion may pick up
 inline constexpr std::uint8_t free_surface = 1u << 1; // set by the last pressure solve
-inline constexpr std::uint8_t inactive = 1u << 2;     // wall/dummy with no fluid within reach (skipped)
+// (bit 2 is unused)
 inline constexpr std::uint8_t inflow = 1u << 3;       // water in an inflow's prescribed-velocity zone
 // Moved by another solver (a DEM grain of the coupling): the fluid step treats it as a moving
 // wall particle. It is in every neighbour sum with its own velocity, its pressure is an
