@@ -3,7 +3,7 @@
 //
 // Why: every OpenMP loop ends in a barrier, and a step has ~150 of them (most in the pressure
 // solve). When another process takes a core, the thread that lost its core holds up every
-// barrier for a scheduler time slice, and a two-thread run became 5-10 times slower than the
+// barrier for a scheduler time slice, and a two-thread run became 2.6-8 times slower than the
 // same run on one thread (docs/performance.md). The results do not depend on the thread
 // count (tests/unit/test_restart.cpp), so the count may change during a run.
 //

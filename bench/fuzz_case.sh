@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bounded libFuzzer run of the case reader (issue: robustness), seeded with the shipped cases.
+# Bounded libFuzzer run of the case reader, seeded with the shipped cases.
 #
 #   bash bench/fuzz_case.sh [seconds=60]
 #

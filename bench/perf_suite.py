@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Performance benchmark suite (issue 8): one command, five sections, one CSV each.
+"""Performance benchmark suite: one command, five sections, one CSV each.
 
     /usr/bin/python3 bench/perf_suite.py [--quick] [--only phases,scaling,solvers,skips,output]
                                          [--threads-list 1,2] [--csv-dir DIR] [--list] [--no-plot]
@@ -16,7 +16,7 @@ it imports no numpy for that reason); rows at or below it have peak_rss_exact = 
   phases   per-phase seconds and shares of the wall time, µs per particle-step, PPE
            iterations, peak RSS: dam break l0 = 5 mm to 0.4 s, erodible dam break as shipped
            (10 mm, 1 s), seawall backwash at 10 mm in pickup and in dem mode, full 10 s
-           (about 5 min each on 2 threads).                     -> perf_phases.csv
+           (about 2-2.5 min each on 2 threads).                     -> perf_phases.csv
   scaling  dam break at l0 = 5, 2.5, 1.6, 1.1, 0.64 mm (about 4.5e3 .. 2.1e5 particles), the
            first 0.03 s (some tens of steps), threads 1 and 2, solvers cg-jacobi, cg-ssor, cg-amg:
            µs per particle-step, solve share, iterations, kB per particle. -> perf_scaling.csv

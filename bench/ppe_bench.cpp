@@ -1,4 +1,4 @@
-// PPE solver comparison (issue: speed): CG-Jacobi, CG-SSOR, CG-IC, CG-AMG and CHOLMOD on MPS pressure systems of
+// PPE solver comparison: CG-Jacobi, CG-SSOR, CG-IC, CG-AMG and CHOLMOD on MPS pressure systems of
 // growing size, cold and warm-started, at 1 and all threads. Writes CSV to stdout.
 //
 //   build/bench/ppe_bench > docs/figures/ppe_bench.csv

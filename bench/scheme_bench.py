@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Scheme benchmark (issue 3): error against run time for each fluid preset and single option.
+"""Scheme benchmark: error against run time for each fluid preset and single option.
 
 Runs, for every scheme variant below:
   * the hydrostatic tank (cases/hydrostatic.toml, 2 s) at l0 = 20, 14, 10 mm: RMS water speed

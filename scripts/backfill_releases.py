@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Run cases/backfill.toml with its release shifted by fractions of a spacing and tabulate the
-backfill criterion of issue 6 per release (docs/coupling.md section 6).
+backfill criterion (final depth at most half the initial, flanks at most 35 degrees) per release (docs/coupling.md section 6).
 
 Usage: scripts/backfill_releases.py EXE OUTDIR [--jobs N] [--reuse]
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Figures of the performance suite (bench/perf_suite.py, issue 8) from its CSVs.
+"""Figures of the performance suite (bench/perf_suite.py) from its CSVs.
 
 usage: scripts/plot_perf.py [--dir docs/figures]
 

@@ -19,7 +19,7 @@
 // a step on the 5 mm dam break; this order 44.6 (with W = D / 1.5).
 //
 // The diagonal W. M - A = (W - D) + L~ W^-1 L~^T - E. Classic SSOR takes W = D / omega
-// (omega = 1.5 here until 2026-12-22; SsorDiagonal::Omega keeps it). The default, the relaxed
+// (the classic choice, omega = 1.5, is kept as SsorDiagonal::Omega). The default, the relaxed
 // modified rule (Gustafsson's modified incomplete factorisation, with only the diagonal free
 // as in Pommerell's D-ILU), picks w_i so that row i of M - A sums to zero in the fraction tau,
 // and only its diagonal entry vanishes in the rest:

@@ -1,4 +1,4 @@
-// The accurate-pressure options of issue 3: gradient correction (GC), the HL Laplacian, the
+// The accurate-pressure options: gradient correction (GC), the HL Laplacian, the
 // PND rate of the HS/ECS source, Fickian shifting and dynamic stabilisation (DS).
 #include "scour/fluid/fluid_solver.hpp"
 #include "scour/fluid/kernel.hpp"

@@ -24,7 +24,7 @@ using namespace scour::testing;
 
 namespace {
 // Terminal velocity from (ρ_s − ρ) g V = ½ ρ C_d(Re) A w² with the Dallavalle C_d, by
-// bisection (an independent evaluation of the law, /work/shared/data/settling.md).
+// bisection (an independent evaluation of the law, shared/data/settling.md).
 double dallavalle_terminal_velocity(double d, double rho_s, double rho, double nu, double g) {
   const double s = rho_s / rho;
   auto residual = [&](double w) {
@@ -129,7 +129,7 @@ TEST(validation_coupling, pickup_never_grows_the_bed_dem_does) {
   const Series& pk = runs[0].s;
   for (std::size_t i = 1; i < pk.rows(); ++i) EXPECT_LE(pk["n_bed"][i], pk["n_bed"][i - 1]) << "pickup grew the bed";
   EXPECT_GE(pk["scour_depth_max"].back(), pk["scour_depth_max"].front()) << "pickup refilled the hole";
-  // The backfill criterion of issue 6 (the long test asks it of six releases, each): the hole
+  // The backfill criterion (the long test asks it of six releases, each): the hole
   // refilled to at most half its depth, the deposit no steeper than the repose angle of this
   // DEM sand (31.8 +- 3 deg, docs/dem.md section 7.1), over the hole and two columns beyond it.
   // One release alone is a draw: over twelve releases 8 or 9 meet it (docs/coupling.md

@@ -1,4 +1,4 @@
-// The backfill criterion of issue 6 (label long, not in CI): grains released over a pre-dug
+// The backfill criterion (label long, not in CI): grains released over a pre-dug
 // hole in still water refill it — final scour depth <= half the initial one, the deposit no
 // steeper than the angle of repose (measured on the bed profile), counts conserved — and
 // not by the luck of one release: the case and five copies of it with the release shifted

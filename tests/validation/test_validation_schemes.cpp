@@ -1,4 +1,4 @@
-// Stability stress test of the fluid presets at CI size (issue 3): the dam break at l0 = 20 mm
+// Stability stress test of the fluid presets at CI size: the dam break at l0 = 20 mm
 // and Courant 0.1, 0.2, 0.4 (time.dt_max raised so that the Courant number sets Δt) with both
 // presets. The 20 s hydrostatic stress test is in test_validation_schemes_long.cpp.
 #include "../support/run_scour.hpp"

@@ -1,5 +1,5 @@
 // The hydrostatic tank for 20 s with the accurate preset at the case's spacing (l0 = 10 mm),
-// issue 3's stress test (label long: about 5 minutes on one core). At l0 = 20 mm the same run
+// the presets' stress test (label long: about 5 minutes on one core). At l0 = 20 mm the same run
 // gives a worst RMS pressure noise of 2.8 % of rho g h (docs/validation.md).
 #include "../support/run_scour.hpp"
 

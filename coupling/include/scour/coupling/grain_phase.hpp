@@ -19,7 +19,7 @@
 
 namespace scour::coupling {
 
-// Where the pressure gradient of the force −V∇p comes from (docs/coupling.md §2.1).
+// Where the pressure gradient of the force −V∇p comes from (docs/coupling.md §2).
 enum class PressureGradient {
   Flow,   // the undisturbed flow's: −∇p = ρ (Du_f/Dt − g), Du_f/Dt the kernel mean of the water accelerations
   Field,  // the solved MPS pressure at the grain (corrected gradient); includes the grain's own displacement pressure

@@ -61,7 +61,7 @@ struct Scheme {
 inline Scheme paper_scheme() { return Scheme{}; }
 
 // Preset "accurate": the combination chosen from the scheme benchmark (docs/performance.md,
-// bench/scheme_bench.sh): p̂ gradient with gradient correction, Fickian shifting, PND source
+// bench/scheme_bench.py; docs/validation.md, "Fluid schemes compared"): p̂ gradient with gradient correction, Fickian shifting, PND source
 // with γ = 0.1, collision model kept.
 inline Scheme accurate_scheme() {
   Scheme s;
