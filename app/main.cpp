@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
         return "expected auto or a whole number in [1, 1024], got '" + v + "'";
       });
   run->add_flag("--quiet", quiet, "No progress line");
-  run->add_option("--resume", resume_dir, "Continue the run in DIR from its checkpoint.h5 (same directory, same case)");
+  run->add_option("--resume", resume_dir, "Continue the run in DIR from its checkpoint.h5 (same directory, same case; --set may change time.end and output.* only)");
   double stop_at = std::numeric_limits<double>::infinity();
   run->add_option("--stop-at", stop_at, "Stop at this simulated time (s) with a checkpoint, to be continued with --resume");
 
@@ -79,11 +79,19 @@ int main(int argc, char** argv) {
     std::vector<scene::Override> overrides;
     for (const auto& s : sets) overrides.push_back(scene::parse_override(s));
     if (!resume_dir.empty()) {
-      if (!case_file.empty() || !sets.empty()) {
-        std::fprintf(stderr, "scour: error: --resume %s: takes no case file and no --set (the run continues DIR/case.toml as it was)\n",
+      if (!case_file.empty()) {
+        std::fprintf(stderr, "scour: error: --resume %s: takes no case file (the run continues DIR/case.toml)\n",
                      resume_dir.c_str());
         return app::kBadInput;
       }
+      // A run may be continued to a later end time, and its output keys may change; the
+      // physics may not (the continuation would be another run).
+      for (const auto& o : overrides)
+        if (o.key != "time.end" && o.key.rfind("output.", 0) != 0) {
+          std::fprintf(stderr, "scour: error: --resume %s: --set %s: only time.end and output.* may change when a run is continued\n",
+                       resume_dir.c_str(), o.key.c_str());
+          return app::kBadInput;
+        }
       if (!out_dir.empty()) {
         std::fprintf(stderr, "scour: error: --resume %s: takes no --out (the run continues in its own directory)\n",
                      resume_dir.c_str());
@@ -91,7 +99,13 @@ int main(int argc, char** argv) {
       }
       const std::filesystem::path dir(resume_dir);
       const io::Archive state = app::load_checkpoint(dir);
-      const scene::Case c = scene::load_case(dir / "case.toml", {});
+      const scene::Case c = scene::load_case(dir / "case.toml", overrides);
+      const double t_saved = state.scalar("sim.time");
+      if (c.time_end < t_saved - 1e-12 * std::max(1.0, t_saved)) {
+        std::fprintf(stderr, "scour: error: --resume %s: time.end = %g s is before the checkpoint's time %g s\n",
+                     resume_dir.c_str(), c.time_end, t_saved);
+        return app::kBadInput;
+      }
       app::RunOptions opt;
       opt.out = dir;
       opt.quiet = quiet;
@@ -99,6 +113,7 @@ int main(int argc, char** argv) {
       opt.threads = threads;
       opt.resume = &state;
       opt.stop_at = stop_at;
+      opt.changed_on_resume = !overrides.empty();
       return app::run_case(c, opt);
     }
     if (case_file.empty()) {

@@ -18,6 +18,11 @@ class OutputClock {
   // Restart: the index k of the next output time.
   long index() const { return k_; }
   void set_index(long k) { k_ = k; }
+  // The next output is the first k · interval after t (a clock whose interval changed).
+  void set_after(double t) {
+    k_ = 1;
+    while (static_cast<double>(k_) * interval_ <= t + eps_) ++k_;
+  }
 
  private:
   double interval_, end_, eps_;

@@ -170,6 +170,13 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
     } catch (const io::ArchiveError& e) {
       throw scene::CaseError((opt.out / "checkpoint.h5").string() + ": " + e.what());
     }
+    if (opt.changed_on_resume) {
+      // The checkpoint first, then case.toml: both always name the case the run continues.
+      io::Archive updated = *resume;
+      updated.text["case"] = c.resolved_toml;
+      io::write_archive(opt.out / "checkpoint.h5", updated);
+      io::write_text_atomic(opt.out / "case.toml", c.resolved_toml);
+    }
   } else {
     prepare_output(opt.out);
     io::write_text_atomic(opt.out / "case.toml", c.resolved_toml);
@@ -182,7 +189,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   auto wall = [&] { return wall_before + std::chrono::duration<double>(Clock::now() - t_wall0).count(); };
   fluid::StepReport last{};
   if (resume) {
-    schedule.restore(*resume);
+    schedule.restore(*resume, sim.time(), opt.changed_on_resume);
     stats.restore(*resume, sim.steps(), sim.particles().size());
   } else {
     output.write_snapshot();

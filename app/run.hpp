@@ -18,6 +18,9 @@ struct RunOptions {
   // Restart: the checkpoint to continue from (`out` is its directory, whose output is
   // appended to after the outputs the checkpoint counts); null for a fresh run.
   const io::Archive* resume = nullptr;
+  // The resumed case differs from the checkpoint's in time.end or output keys (--resume with
+  // --set): case.toml and the checkpoint take the new case text before the run goes on.
+  bool changed_on_resume = false;
   // Stop (exit 0, summary exit "stopped", checkpoint written) at the first step end at or
   // after this simulated time.
   double stop_at = std::numeric_limits<double>::infinity();

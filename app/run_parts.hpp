@@ -46,10 +46,16 @@ class OutputSchedule {
     a.put_int("out.series_clock", series_.index());
     a.put_int("out.checkpoint_clock", checkpoint_.index());
   }
-  void restore(const io::Archive& a) {
+  // `retime`: the intervals may have changed (a run continued with other output keys): each
+  // clock's next output is then its first multiple after the time t reached.
+  void restore(const io::Archive& a, double t, bool retime) {
     snapshot_.set_index(a.integer("out.snapshot_clock"));
     series_.set_index(a.integer("out.series_clock"));
     checkpoint_.set_index(a.integer("out.checkpoint_clock"));
+    if (!retime) return;
+    snapshot_.set_after(t);
+    series_.set_after(t);
+    checkpoint_.set_after(t);
   }
 
  private:

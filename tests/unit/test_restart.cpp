@@ -276,7 +276,7 @@ TEST(restart, bad_resume_input_exits_2_with_one_line) {
   };
   expect_bad("run --resume /nonexistent/dir", "no such output directory");
   expect_bad("run --resume " + out.string() + " " + case_file("dam_break.toml").string(), "takes no case file");
-  expect_bad("run --resume " + out.string() + " --set time.end=1", "takes no case file and no --set");
+  expect_bad("run --resume " + out.string() + " --set fluid.viscosity=1e-5", "--set fluid.viscosity: only time.end and output.* may change");
   const auto cp = out / "checkpoint.h5", saved = out / "saved.h5";
   fs::copy_file(cp, saved);
   // A checkpoint of another layout version.
@@ -294,4 +294,39 @@ TEST(restart, bad_resume_input_exits_2_with_one_line) {
   fs::copy_file(saved, cp);
   { std::ofstream(out / "case.toml", std::ios::app) << "# edited\n"; }
   expect_bad("run --resume " + out.string(), "changed since the checkpoint");
+}
+
+// A finished run continued to a later end time (--resume DIR --set time.end=T) ends bit for
+// bit as the run that went to T in one go (the first end time is an output time of both
+// runs), and both the checkpoint and case.toml take the new end time, so that the continued
+// run can be resumed again.
+TEST(restart, finished_run_extended_to_a_later_end_is_bit_identical) {
+  const std::string c = case_file("dam_break_erodible.toml").string() + kQuiet +
+                        " --set particles.spacing=0.01 --set output.snapshot_interval=0.01";
+  const auto a = scratch("extend_a"), b = scratch("extend_b");
+  ASSERT_EQ(run_scour("run " + c + " --set time.end=0.06 --out " + a.string()).code, 0);
+  ASSERT_EQ(run_scour("run " + c + " --set time.end=0.03 --out " + b.string()).code, 0);
+  ASSERT_EQ(run_scour("run --resume " + b.string() + " --quiet --set time.end=0.05 --stop-at 0.04").code, 0);
+  EXPECT_NE(slurp(b / "case.toml").find("end = 0.05"), std::string::npos);
+  ASSERT_EQ(run_scour("run --resume " + b.string() + " --quiet --set time.end=0.06").code, 0);
+  expect_same_run(a, b);
+  EXPECT_EQ(slurp(a / "case.toml"), slurp(b / "case.toml"));
+}
+
+// Only time.end and output keys may change on a resume; anything else, or an end before the
+// checkpoint's time, is refused with exit 2 naming it, and the run directory is untouched.
+TEST(restart, resume_refuses_physics_keys_and_an_earlier_end) {
+  const auto b = scratch("extend_refused");
+  ASSERT_EQ(run_scour("run " + case_file("dam_break_erodible.toml").string() + kQuiet +
+                      " --set particles.spacing=0.01 --set time.end=0.02 --out " + b.string())
+                .code,
+            0);
+  const std::string before = slurp(b / "case.toml");
+  const Result r = run_scour("run --resume " + b.string() + " --quiet --set fluid.density=900");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--set fluid.density: only time.end and output.* may change"), std::string::npos) << r.output;
+  const Result e = run_scour("run --resume " + b.string() + " --quiet --set time.end=0.01");
+  EXPECT_EQ(e.code, 2);
+  EXPECT_NE(e.output.find("time.end = 0.01 s is before the checkpoint's time 0.02 s"), std::string::npos) << e.output;
+  EXPECT_EQ(slurp(b / "case.toml"), before);
 }
