@@ -40,6 +40,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(CGAL REQUIRED)
+# Boost.Math (header-only): the t quantiles of the ensemble statistics.
+find_package(Boost REQUIRED)
 
 # SuiteSparse 5.12 on Debian ships no CMake config.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)

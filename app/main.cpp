@@ -1,4 +1,5 @@
 // scour command line (CONTRACT.md "Command line").
+#include "ensemble.hpp"
 #include "run.hpp"
 
 #include "scour/io/snapshot.hpp"
@@ -50,6 +51,18 @@ int main(int argc, char** argv) {
 
   CLI::App* keys = cli.add_subcommand("keys", "Print the reference of every case key (Markdown)");
 
+  CLI::App* ens = cli.add_subcommand("ensemble", "Run N seeded members of a case and their statistics");
+  int members = 0, jobs = 0;
+  std::string ens_resume;
+  ens->add_option("case", case_file, "Case file (TOML)");
+  ens->add_option("-n", members, "Members (seeds 1..N), at least 2");
+  ens->add_option("--out", out_dir, "Ensemble directory (default out/<case file stem>_ensemble)");
+  ens->add_option("--jobs", jobs, "Members run at once (default: one per core, at most N); each gets cores / jobs threads")
+      ->check(CLI::Range(1, 1024));
+  ens->add_option("--set", sets, "Override a case key for every member (repeatable)");
+  ens->add_flag("--quiet", quiet, "No progress line");
+  ens->add_option("--resume", ens_resume, "Finish the ensemble in DIR: finished members are kept, interrupted ones resume");
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -78,6 +91,32 @@ int main(int argc, char** argv) {
   try {
     std::vector<scene::Override> overrides;
     for (const auto& s : sets) overrides.push_back(scene::parse_override(s));
+    if (ens->parsed()) {
+      app::EnsembleOptions eo;
+      eo.exe = std::filesystem::read_symlink("/proc/self/exe");
+      eo.jobs = jobs;
+      eo.quiet = quiet;
+      if (!ens_resume.empty()) {
+        if (!case_file.empty() || !sets.empty() || members || !out_dir.empty()) {
+          std::fprintf(stderr, "scour: error: ensemble --resume %s: takes no case file, -n, --set or --out (it finishes DIR as it was started)\n",
+                       ens_resume.c_str());
+          return app::kBadInput;
+        }
+        eo.resume = true;
+        eo.out = ens_resume;
+        return app::run_ensemble(eo);
+      }
+      if (case_file.empty() || members == 0) {
+        std::fprintf(stderr, "scour: error: ensemble: a case file and -n N are required (scour ensemble CASE.toml -n N)\n");
+        return app::kBadInput;
+      }
+      eo.case_file = case_file;
+      eo.sets = overrides;
+      eo.members = members;
+      eo.out = out_dir.empty() ? std::filesystem::path("out") / (std::filesystem::path(case_file).stem().string() + "_ensemble")
+                               : std::filesystem::path(out_dir);
+      return app::run_ensemble(eo);
+    }
     if (!resume_dir.empty()) {
       if (!case_file.empty()) {
         std::fprintf(stderr, "scour: error: --resume %s: takes no case file (the run continues DIR/case.toml)\n",

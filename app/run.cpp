@@ -39,6 +39,16 @@ void prepare_output(const std::filesystem::path& out) {
   if (ec) throw io::IoError(out.string() + ": cannot create the output directory (" + ec.message() + ")");
 }
 
+// 42s, 3m05s, 2h10m; "--" for an unknown duration (progress lines).
+std::string format_duration(double s) {
+  char b[32];
+  if (!std::isfinite(s) || s < 0) return "--";
+  if (s < 60) std::snprintf(b, sizeof b, "%.0fs", s);
+  else if (s < 3600) std::snprintf(b, sizeof b, "%dm%02ds", int(s) / 60, int(s) % 60);
+  else std::snprintf(b, sizeof b, "%dh%02dm", int(s) / 3600, (int(s) % 3600) / 60);
+  return b;
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -55,14 +65,6 @@ io::JsonObject counts_json(const coupling::Counts& c) {
   return o;
 }
 
-std::string format_duration(double s) {
-  char b[32];
-  if (!std::isfinite(s) || s < 0) return "--";
-  if (s < 60) std::snprintf(b, sizeof b, "%.0fs", s);
-  else if (s < 3600) std::snprintf(b, sizeof b, "%dm%02ds", int(s) / 60, int(s) % 60);
-  else std::snprintf(b, sizeof b, "%dh%02dm", int(s) / 3600, (int(s) % 3600) / 60);
-  return b;
-}
 
 coupling::SimulationConfig simulation_config(const scene::Case& c) {
   coupling::SimulationConfig cfg;
@@ -170,8 +172,10 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
     } catch (const io::ArchiveError& e) {
       throw scene::CaseError((opt.out / "checkpoint.h5").string() + ": " + e.what());
     }
-    if (opt.changed_on_resume) {
-      // The checkpoint first, then case.toml: both always name the case the run continues.
+    if (c.resolved_toml != resume->text_at("case")) {
+      // The case changed on resume (time.end, output keys), or this build resolves it with
+      // keys the build that wrote it did not have (at their defaults). The checkpoint first,
+      // then case.toml: both always name the case the run continues, so it resumes again.
       io::Archive updated = *resume;
       updated.text["case"] = c.resolved_toml;
       io::write_archive(opt.out / "checkpoint.h5", updated);

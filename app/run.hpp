@@ -19,7 +19,8 @@ struct RunOptions {
   // appended to after the outputs the checkpoint counts); null for a fresh run.
   const io::Archive* resume = nullptr;
   // The resumed case differs from the checkpoint's in time.end or output keys (--resume with
-  // --set): case.toml and the checkpoint take the new case text before the run goes on.
+  // --set): the output clocks whose intervals changed restart at the first multiple after the
+  // checkpoint's time.
   bool changed_on_resume = false;
   // Stop (exit 0, summary exit "stopped", checkpoint written) at the first step end at or
   // after this simulated time.
@@ -35,6 +36,9 @@ inline constexpr int kCheckpointVersion = 2;  // 2: dem state, bed slots
 enum Exit : int { kOk = 0, kBadInput = 2, kUnstable = 3, kIoFailure = 4, kInterrupted = 130 };
 
 int run_case(const scene::Case& c, const RunOptions& opt);
+
+// A wall-clock duration for a progress line: 42s, 3m05s, 2h10m; "--" when unknown.
+std::string format_duration(double seconds);
 
 // Reads DIR/checkpoint.h5 and checks it against DIR/case.toml (version, same case text);
 // throws scene::CaseError with a one-line message when it cannot be resumed.

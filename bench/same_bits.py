@@ -63,6 +63,18 @@ def run(exe, case, sets, out):
     return r.returncode, (r.stderr.strip().splitlines() or [""])[-1]
 
 
+def case_lines_added(a, b):
+    """The lines of case text b that a lacks, if b is a with lines added (keys a newer build
+    adds, written at their defaults into the resolved case); None if a has lines b lacks."""
+    la, lb = a.splitlines(), b.splitlines()
+    rest = list(lb)
+    for line in la:
+        if line not in rest:
+            return None
+        rest.remove(line)
+    return rest
+
+
 def differing(a_path, b_path, added=None, ignore=()):
     """Names of the datasets that differ (or exist in one file only), and how many were compared.
     With a list `added`, a dataset only in b (state a newer build adds) goes there instead."""
@@ -84,7 +96,14 @@ def differing(a_path, b_path, added=None, ignore=()):
                     count += 1
                     x, y = np.asarray(ga[k][()]), np.asarray(gb[k][()])
                     if x.shape != y.shape or x.dtype != y.dtype or x.tobytes() != y.tobytes():
-                        bad.append(name)
+                        new_keys = None
+                        if name == "text/case" and added is not None:
+                            new_keys = case_lines_added(x.tobytes().decode(errors="replace"),
+                                                        y.tobytes().decode(errors="replace"))
+                        if new_keys is not None:
+                            added.extend(f"case line '{l.strip()}'" for l in new_keys if l.strip())
+                        else:
+                            bad.append(name)
         walk(a, b, "")
     return bad, count
 

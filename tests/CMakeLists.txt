@@ -42,3 +42,8 @@ scour_add_tests(validation validation)
 # The command line's thread governor is part of the executable, not of a library.
 target_sources(test_app_threads PRIVATE ${PROJECT_SOURCE_DIR}/app/thread_governor.cpp)
 target_include_directories(test_app_threads PRIVATE ${PROJECT_SOURCE_DIR}/app)
+
+# The ensemble's statistics are part of the executable too.
+target_sources(test_app_ensemble PRIVATE ${PROJECT_SOURCE_DIR}/app/ensemble_stats.cpp)
+target_include_directories(test_app_ensemble PRIVATE ${PROJECT_SOURCE_DIR}/app)
+target_link_libraries(test_app_ensemble PRIVATE Boost::headers)

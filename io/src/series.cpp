@@ -58,6 +58,46 @@ void SeriesWriter::row(std::span<const double> values) {
   ++rows_;
 }
 
+int Table::column(const std::string& name) const {
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    if (columns[k] == name) return static_cast<int>(k);
+  return -1;
+}
+
+Table read_table(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw IoError(file.string() + ": cannot open");
+  Table t;
+  std::string line;
+  if (!std::getline(in, line)) throw IoError(file.string() + ": empty (no header)");
+  {
+    std::stringstream h(line);
+    for (std::string cell; std::getline(h, cell, ',');) t.columns.push_back(cell);
+  }
+  long number = 1;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.empty()) continue;
+    std::vector<double> row;
+    row.reserve(t.columns.size());
+    const char* c = line.c_str();
+    while (true) {
+      char* end = nullptr;
+      const double v = std::strtod(c, &end);
+      if (end == c || (*end != ',' && *end != '\0'))
+        throw IoError(file.string() + ":" + std::to_string(number) + ": a field is not a number");
+      row.push_back(v);
+      if (*end == '\0') break;
+      c = end + 1;
+    }
+    if (row.size() != t.columns.size())
+      throw IoError(file.string() + ":" + std::to_string(number) + ": " + std::to_string(row.size()) + " fields, the header has " +
+                    std::to_string(t.columns.size()));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
 std::string json_escape(const std::string& s) {
   std::string o = "\"";
   for (char c : s) {

@@ -3,7 +3,9 @@
 #include "scour/fluid/neighbour_grid.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <random>
 #include <string>
 
 namespace scour::scene {
@@ -160,6 +162,22 @@ void add_water(const WaterBox& b, double l0, fluid::Particles<D>& p, std::vector
       }
 }
 
+// The seeded perturbation of case.seed and particles.jitter (Case::seed): each water and
+// sediment particle, in store order, moves by u · amplitude along each axis, u uniform in
+// [-1, 1). The numbers come from a 64-bit Mersenne twister taken 53 bits at a time, so a seed
+// gives the same positions with any standard library. Walls and the bed stay on their
+// lattice (the erosion model's columns and slots are the lattice's).
+template <int D>
+void jitter_moving(std::int64_t seed, double amplitude, fluid::Particles<D>& p) {
+  if (amplitude <= 0) return;
+  std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+  auto uniform = [&] { return 2.0 * (static_cast<double>(rng() >> 11) * 0x1.0p-53) - 1.0; };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.kind[i] != Kind::Water && p.kind[i] != Kind::Sediment) continue;
+    for (int k = 0; k < D; ++k) p.position[i][k] += amplitude * uniform();
+  }
+}
+
 }  // namespace
 
 template <int D>
@@ -266,6 +284,7 @@ fluid::Particles<D> build_particles(const Case& c) {
     }
   }
   if (displaced) p.compact(keep);
+  jitter_moving(c.seed, c.jitter * l0, p);
   return p;
 }
 

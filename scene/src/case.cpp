@@ -384,6 +384,7 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   Scope cs = root.section("case");
   c.name = cs.string_or("name", default_name);
   c.dimension = static_cast<int>(cs.integer("dimension"));
+  c.seed = cs.integer("seed");
 
   Scope time = root.section("time");
   c.time_end = time.number("end");
@@ -392,6 +393,7 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   c.fluid.viscous_number = time.number("viscous_number");
 
   c.fluid.spacing = root.section("particles").number("spacing");
+  c.jitter = root.section("particles").number("jitter");
 
   Scope f = root.section("fluid");
   c.fluid.density = f.number("density");

@@ -1,6 +1,8 @@
 // Dry granular cases: read the grain, contact, pour and probe keys and build the DEM scene.
 #include "dry_case_reader.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace scour::scene {
@@ -22,6 +24,10 @@ void read_contact(Scope& root, sediment::ContactParams& contact, double& max_ove
   max_overlap = k.number("max_overlap");
 }
 
+// The most lattice sites of grain diameter a dry case's geometry may span (a rough floor and
+// grain boxes are lattices of it).
+constexpr double kMaxDryGrainSites = 1e8;
+
 DryCase read_dry_case(Scope& root, Case& c, const std::string& origin) {
   if (c.dimension != 2) root.section("case").fail("dimension", "dry granular cases are 2D only");
   DryCase d;
@@ -36,6 +42,24 @@ DryCase read_dry_case(Scope& root, Case& c, const std::string& origin) {
   const bool rough = g.boolean("rough_floor");
 
   read_contact(root, s.contact, s.max_overlap);
+
+  // A grain so small against the geometry that its lattice (the rough floor, the boxes) would
+  // exhaust the memory is refused here, as particles.spacing is for a fluid case.
+  {
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    auto take = [&](double x, double y) {
+      lo[0] = std::min(lo[0], x), lo[1] = std::min(lo[1], y), hi[0] = std::max(hi[0], x), hi[1] = std::max(hi[1], y);
+    };
+    for (const auto& t : c.tanks) take(t.lo[0], t.lo[1]), take(t.hi[0], t.hi[1]);
+    for (const auto& w : c.walls)
+      for (const auto& q : w.points) take(q[0], q[1]);
+    const double d = s.grains.diameter;
+    const double sites = lo[0] <= hi[0] ? ((hi[0] - lo[0]) / d + 8) * ((hi[1] - lo[1]) / d + 8) : 0.0;
+    if (!(sites <= kMaxDryGrainSites))
+      g.fail("diameter", "the geometry spans about " + std::to_string(static_cast<long long>(std::min(sites, 9e18))) +
+                             " grain sites at this diameter, more than " +
+                             std::to_string(static_cast<long long>(kMaxDryGrainSites)) + ": expected a larger diameter");
+  }
 
   // Walls: tank floors and sides, and polylines, as DEM segments.
   auto add_segment = [&](const V2& a, const V2& b) { s.walls.push_back(sediment::Wall<2>::segment(a, b)); };

@@ -24,6 +24,7 @@ using K = KeyType;
 constexpr std::array kKeys{
   KeySpec{"case.name", K::String, "-", "auto", -inf, inf, false, false, "", "Name of the case; default the file stem."},
   KeySpec{"case.dimension", K::Integer, "-", "2", 2, 3, false, false, "", "Spatial dimension: 2 (x along the flume, y up) or 3 (z up)."},
+  KeySpec{"case.seed", K::Integer, "-", "0", 0, 2147483647, false, false, "", "Seed of the initial perturbation particles.jitter (scour ensemble gives member k the seed k); no effect with jitter 0."},
 
   KeySpec{"time.end", K::Number, "s", "", 0, 1e6, true, false, "", "Simulated duration."},
   KeySpec{"time.courant", K::Number, "-", "0.2", 0, 1, true, false, "", "Courant number C: dt <= C spacing / u_max."},
@@ -31,6 +32,7 @@ constexpr std::array kKeys{
   KeySpec{"time.viscous_number", K::Number, "-", "0.2", 0, 1, true, false, "", "dt <= C_nu spacing^2 / viscosity."},
 
   KeySpec{"particles.spacing", K::Number, "m", "", 0, inf, true, false, "", "Particle spacing l0 (the particle diameter)."},
+  KeySpec{"particles.jitter", K::Number, "spacing", "0.0", 0, 0.1, false, false, "", "Every water and sediment particle starts moved by a uniform random fraction in [-jitter, jitter] of the spacing along each axis, drawn from case.seed (walls and bed stay on their lattice); 0: the lattice. scour ensemble uses 0.01 when this is 0."},
 
   KeySpec{"domain.min", K::Vector, "m", "auto", -inf, inf, false, false, "", "Lower corner of the domain; moving particles beyond it are removed and counted (series column n_removed). Default: geometry bounds minus half their extent."},
   KeySpec{"domain.max", K::Vector, "m", "auto", -inf, inf, false, false, "", "Upper corner of the domain. Default: geometry bounds plus half their extent."},

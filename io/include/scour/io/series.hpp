@@ -32,6 +32,17 @@ class SeriesWriter {
   std::size_t rows_ = 0;
 };
 
+// A CSV file as written by SeriesWriter: the header's column names and every data row as
+// numbers. Throws IoError when it cannot be read, a row has another number of fields than
+// the header, or a field is not a number.
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  // Index of a column, -1 if there is none of that name.
+  int column(const std::string& name) const;
+};
+Table read_table(const std::filesystem::path& file);
+
 // A JSON object built key by key, keys in insertion order; values are serialised on insert.
 class JsonObject {
  public:

@@ -101,6 +101,11 @@ struct Case {
   std::string name;
   std::filesystem::path file;
   int dimension = 2;
+  // case.seed and particles.jitter: every water and sediment particle starts displaced by a
+  // uniform random fraction in [-jitter, jitter] of the spacing along each axis, drawn in
+  // store order from a generator seeded with `seed` (build_particles; jitter 0: the lattice).
+  std::int64_t seed = 0;
+  double jitter = 0.0;
   double time_end = 1.0;
   std::string scheme = "paper";
   fluid::FluidParams fluid;
