@@ -50,6 +50,7 @@ set_target_properties(SuiteSparse::cholmod PROPERTIES
   IMPORTED_LOCATION "${CHOLMOD_LIBRARY}"
   INTERFACE_INCLUDE_DIRECTORIES "${CHOLMOD_INCLUDE_DIR}")
 
+add_subdirectory(core)
 add_subdirectory(fluid)
 add_subdirectory(sediment)
 add_subdirectory(coupling)

@@ -13,4 +13,4 @@ add_library(scour_fluid
 set_source_files_properties(src/ssor_cg.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_library(scour::fluid ALIAS scour_fluid)
 target_include_directories(scour_fluid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(scour_fluid PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX SuiteSparse::cholmod)
+target_link_libraries(scour_fluid PUBLIC scour::core Eigen3::Eigen OpenMP::OpenMP_CXX SuiteSparse::cholmod)

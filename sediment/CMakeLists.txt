@@ -15,7 +15,7 @@ add_library(scour_sediment
 add_library(scour::sediment ALIAS scour_sediment)
 target_include_directories(scour_sediment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(scour_sediment PUBLIC cxx_std_20)
-target_link_libraries(scour_sediment PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_link_libraries(scour_sediment PUBLIC scour::core Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 # Benchmark and parameter sweep (not tests): bench_dem, dem_repose_sweep.
 add_executable(bench_dem ${PROJECT_SOURCE_DIR}/bench/dem_bench.cpp)

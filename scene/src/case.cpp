@@ -2,6 +2,7 @@
 
 #include "dry_case_reader.hpp"
 #include "reader.hpp"
+#include "scour/core/constants.hpp"
 
 #include <fstream>
 #include <limits>
@@ -396,7 +397,7 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   Scope f = root.section("fluid");
   c.fluid.density = f.number("density");
   c.fluid.viscosity = f.number("viscosity");
-  const Vec3 g = f.vector_or("gravity", c.dimension, c.dimension == 2 ? Vec3{0, -9.81, 0} : Vec3{0, 0, -9.81});
+  const Vec3 g = f.vector_or("gravity", c.dimension, c.dimension == 2 ? Vec3{0, -core::kGravity, 0} : Vec3{0, 0, -core::kGravity});
   c.fluid.gravity = g;
   c.scheme = f.string("scheme");
   fluid::Scheme sc = preset(c.scheme);

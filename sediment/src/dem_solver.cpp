@@ -4,6 +4,7 @@
 #include "scour/sediment/dem_solver.hpp"
 
 #include "dem_internal.hpp"
+#include "scour/core/constants.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -218,7 +219,7 @@ int DemSolver<D>::advance(double dt_total, const V& gravity, const ExternalLoad<
     bool any = false;
     for (std::size_t i = 0; i < g_.size(); ++i) {
       if (!g_.sleeping[i]) continue;
-      const double tol = sp_.wake_force * g_.mass[i] * (g > 0.0 ? g : 9.81);
+      const double tol = sp_.wake_force * g_.mass[i] * (g > 0.0 ? g : core::kGravity);
       if ((load.force[i] - ext_at_sleep_[i]).squaredNorm() > tol * tol) {
         activate(static_cast<int>(i), gravity, load);
         any = true;

@@ -10,6 +10,7 @@
 //   with it -> resettlement of grains (and resting clusters) at rest on the bed.
 // The DEM store holds the moving grains and, as fixed grains, only the wall and bed
 // particles within reach of one: its work scales with the moving grains, not with the bed.
+#include "scour/core/constants.hpp"
 #include "scour/coupling/erosion.hpp"
 #include "scour/io/archive.hpp"
 #include "scour/fluid/particles.hpp"
@@ -42,7 +43,7 @@ struct GrainParams {
 
 struct FluidConstants {
   double spacing = 0.01, density = 1000.0, viscosity = 1e-6;
-  Eigen::Vector2d gravity{0.0, -9.81};
+  Eigen::Vector2d gravity{0.0, -core::kGravity};
   double re_pnd = 2.1;  // × l0
 };
 

@@ -2,6 +2,7 @@
 // The semi-implicit MPS step (Koshizuka & Oka 1996; PAPER.md §2):
 //   explicit viscosity + gravity -> predicted positions -> collision -> PND n*
 //   -> free surface -> pressure Poisson equation -> pressure-gradient correction.
+#include "scour/core/constants.hpp"
 #include "scour/fluid/neighbour_grid.hpp"
 #include "scour/fluid/kernel.hpp"
 #include "scour/fluid/ppe.hpp"
@@ -23,7 +24,7 @@ struct FluidParams {
   double density = 1000.0;         // water (kg/m³)
   double sediment_density = 2650;  // kind Sediment in the momentum equation (kg/m³)
   double viscosity = 1.0e-6;       // kinematic (m²/s)
-  std::array<double, 3> gravity{0.0, -9.81, 0.0};
+  std::array<double, 3> gravity{0.0, -core::kGravity, 0.0};
   double re_pnd = 2.1;             // × l0: PND, gradient, source (eqs. 2, 5)
   double re_lap = 3.1;             // × l0: Laplacian (eq. 3) and PPE matrix
   double surface_beta = 0.97;      // free surface: n* < β n0

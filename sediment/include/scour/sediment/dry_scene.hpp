@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "scour/core/constants.hpp"
 #include "scour/sediment/dem_solver.hpp"
 
 namespace scour::sediment {
@@ -53,7 +54,7 @@ struct DryScene {
   ContactParams contact;
   SleepParams sleep;
   NeighbourParams neighbours;
-  Vec<D> gravity = -9.81 * Vec<D>::Unit(kUp<D>);
+  Vec<D> gravity = -core::kGravity * Vec<D>::Unit(kUp<D>);
   std::vector<Wall<D>> walls;
   std::vector<LatticeBox<D>> boxes;
   std::optional<PourSource<D>> pour;
