@@ -92,7 +92,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   cfg.erosion_enabled = c.erosion_enabled;
   cfg.erosion_start = c.erosion_start;
   cfg.erosion = c.erosion;
-  cfg.sediment_mode = c.sediment_mode == "dem" ? coupling::SedimentMode::Dem : coupling::SedimentMode::Pickup;
+  cfg.sediment_mode = c.sediment_mode;
   cfg.grains = c.grains;
   for (const auto& q : c.reference_bed) cfg.reference_bed.emplace_back(q[0], q[1]);
   cfg.inflows = c.inflows;

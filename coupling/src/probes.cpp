@@ -8,14 +8,7 @@
 namespace scour::coupling {
 
 ProbeType probe_type_from(const std::string& s) {
-  if (s == "front") return ProbeType::Front;
-  if (s == "height") return ProbeType::Height;
-  if (s == "mean_pressure") return ProbeType::MeanPressure;
-  if (s == "scour_depth") return ProbeType::ScourDepth;
-  if (s == "bed_volume") return ProbeType::BedVolume;
-  if (s == "discharge") return ProbeType::Discharge;
-  if (s == "sediment_w") return ProbeType::SedimentW;
-  if (s == "sediment_z") return ProbeType::SedimentZ;
+  if (const auto t = core::from_name(kProbeTypeNames, s)) return *t;
   throw std::invalid_argument("unknown probe type '" + s + "'");
 }
 

@@ -244,28 +244,6 @@ class AutoSolver final : public PressureSolver {
 
 }  // namespace
 
-namespace {
-struct NamedType {
-  SolverType type;
-  std::string_view name;
-};
-constexpr NamedType kSolverNames[] = {{SolverType::CgIncompleteCholesky, "cg-ic"}, {SolverType::CgJacobi, "cg-jacobi"},
-                                      {SolverType::Cholmod, "cholmod"},           {SolverType::CgAmg, "cg-amg"},
-                                      {SolverType::CgSsor, "cg-ssor"},            {SolverType::Auto, "auto"}};
-}  // namespace
-
-std::string_view solver_type_name(SolverType t) {
-  for (const auto& n : kSolverNames)
-    if (n.type == t) return n.name;
-  return "unknown";
-}
-
-std::optional<SolverType> solver_type_from_name(std::string_view name) {
-  for (const auto& n : kSolverNames)
-    if (n.name == name) return n.type;
-  return std::nullopt;
-}
-
 SsorDiagonal resolved_ssor_diagonal(SsorDiagonal d, int dimension) {
   if (d != SsorDiagonal::Default) return d;
   return dimension == 3 ? SsorDiagonal::Omega : SsorDiagonal::Modified;

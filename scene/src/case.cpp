@@ -13,18 +13,6 @@ namespace scour::scene {
 
 namespace {
 
-fluid::Scheme preset(const std::string& name) {
-  return name == "accurate" ? fluid::accurate_scheme() : fluid::paper_scheme();
-}
-
-std::string surface_name(fluid::SurfaceDetection s) {
-  return s == fluid::SurfaceDetection::Pnd ? "pnd" : s == fluid::SurfaceDetection::Count ? "count" : "pnd+count";
-}
-
-std::string gradient_name(fluid::Gradient g) {
-  return g == fluid::Gradient::Paper ? "paper" : g == fluid::Gradient::Min ? "min" : "cmps";
-}
-
 toml::table apply_overrides(toml::table root, const std::vector<Override>& overrides,
                             std::set<std::string>& set_keys) {
   for (const auto& o : overrides) {
@@ -91,7 +79,7 @@ void read_geometry(Scope& root, Case& c, bool dry) {
     WallLine w;
     w.line = s.line();
     w.points = s.vector_list("points", dim, 2);
-    w.fluid_left = s.string("fluid_side") == "left";
+    w.fluid_left = s.choice("fluid_side", kFluidSideNames);
     w.layers = static_cast<int>(s.integer_or("layers", default_layers));
     if (s.has("remove_at") && !dry) s.fail("remove_at", "removable walls are for dry granular cases only");
     w.remove_at = dry ? s.number_or("remove_at", -1.0) : -1.0;
@@ -127,8 +115,8 @@ void read_geometry(Scope& root, Case& c, bool dry) {
 
 void read_sediment(Scope& root, Case& c) {
   Scope sd = root.section("sediment");
-  c.sediment_mode = sd.string("mode");
-  const bool dem = c.sediment_mode == "dem";
+  c.sediment_mode = sd.choice("mode", coupling::kSedimentModeNames);
+  const bool dem = c.sediment_mode == coupling::SedimentMode::Dem;
   if (dem && c.dimension != 2) sd.fail("mode", "dem mode is 2D only; use \"pickup\" in 3D");
   if (dem && c.dry) sd.fail("mode", "a dry granular case ([grains]) has no fluid to couple; remove sediment.mode");
   c.fluid.sediment_density = sd.number("density");
@@ -168,12 +156,10 @@ void read_sediment(Scope& root, Case& c) {
   p.re_velocity = e.number("re_velocity");
   p.re_slope = e.number("re_slope");
   p.re_expose = e.number("re_expose");
-  p.shear_absolute = e.string("shear_speed") == "absolute";
-  p.impact_difference = e.string("impact_difference") == "window" ? coupling::ImpactDifference::Window
-                                                                  : coupling::ImpactDifference::Step;
+  p.shear_absolute = e.choice("shear_speed", coupling::kShearSpeedNames);
+  p.impact_difference = e.choice("impact_difference", coupling::kImpactDifferenceNames);
   p.full_window = e.boolean("full_window");
-  p.release = e.string("release_velocity") == "rest" ? coupling::ReleaseVelocity::Rest
-                                                     : coupling::ReleaseVelocity::Flow;
+  p.release = e.choice("release_velocity", coupling::kReleaseVelocityNames);
 
   Scope bp = root.section("bed_profile");
   if (bp.has("reference")) {
@@ -229,7 +215,7 @@ void read_probes(Scope& root, Case& c) {
                                                 "tailwater_set"};
     if (reserved.count(p.name)) s.fail("name", "'" + p.name + "' is a built-in column of series.csv");
     if (!names.insert(p.name).second) s.fail("name", "duplicate probe name '" + p.name + "'");
-    p.type = coupling::probe_type_from(s.string("type"));
+    p.type = s.choice("type", coupling::kProbeTypeNames);
     if (coupling::is_bed_probe(p.type) && c.beds.empty())
       s.fail("type", "probe type '" + s.string("type") + "' measures a movable bed, and the case has no [[bed]]");
     constexpr double big = 1e30;
@@ -399,31 +385,17 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   c.fluid.viscosity = f.number("viscosity");
   const Vec3 g = f.vector_or("gravity", c.dimension, c.dimension == 2 ? Vec3{0, -core::kGravity, 0} : Vec3{0, 0, -core::kGravity});
   c.fluid.gravity = g;
-  c.scheme = f.string("scheme");
-  fluid::Scheme sc = preset(c.scheme);
-  {
-    const std::string g = f.string_or("gradient", gradient_name(sc.gradient));
-    sc.gradient = g == "paper" ? fluid::Gradient::Paper : g == "min" ? fluid::Gradient::Min : fluid::Gradient::Cmps;
-  }
+  const fluid::SchemePreset preset = f.choice("scheme", fluid::kSchemePresetNames);
+  c.scheme = std::string(core::name_of(fluid::kSchemePresetNames, preset));
+  fluid::Scheme sc = preset();
+  sc.gradient = f.choice_or("gradient", fluid::kGradientNames, sc.gradient);
   sc.gradient_correction = f.boolean_or("gradient_correction", sc.gradient_correction);
-  sc.laplacian = f.string_or("laplacian", sc.laplacian == fluid::Laplacian::Standard ? "standard" : "hl") == "hl"
-                     ? fluid::Laplacian::HigherOrder
-                     : fluid::Laplacian::Standard;
-  {
-    const std::string src = f.string_or("source", sc.source == fluid::Source::Pnd     ? "pnd"
-                                                  : sc.source == fluid::Source::Mixed ? "mixed"
-                                                                                      : "hs-ecs");
-    sc.source = src == "pnd" ? fluid::Source::Pnd : src == "mixed" ? fluid::Source::Mixed : fluid::Source::HsEcs;
-  }
+  sc.laplacian = f.choice_or("laplacian", fluid::kLaplacianNames, sc.laplacian);
+  sc.source = f.choice_or("source", fluid::kSourceNames, sc.source);
   sc.dynamic_stabilisation = f.boolean_or("dynamic_stabilisation", sc.dynamic_stabilisation);
   sc.ds_distance = f.number_or("ds_distance", sc.ds_distance);
   sc.ds_relaxation = f.number_or("ds_relaxation", sc.ds_relaxation);
-  {
-    const std::string sd = f.string_or("surface_detection", surface_name(sc.surface));
-    sc.surface = sd == "pnd" ? fluid::SurfaceDetection::Pnd
-                 : sd == "count" ? fluid::SurfaceDetection::Count
-                                 : fluid::SurfaceDetection::PndAndCount;
-  }
+  sc.surface = f.choice_or("surface_detection", fluid::kSurfaceDetectionNames, sc.surface);
   c.fluid.surface_beta = f.number("surface_beta");
   c.fluid.count_beta = f.number("surface_count_beta");
   c.fluid.re_pnd = f.number("re_pnd");
@@ -435,23 +407,16 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   sc.clamp_negative_pressure = f.boolean_or("clamp_negative_pressure", sc.clamp_negative_pressure);
   sc.source_relaxation = f.number_or("source_relaxation", sc.source_relaxation);
   sc.compressibility = f.number_or("compressibility", sc.compressibility);
-  sc.shifting = f.string_or("shifting", sc.shifting == fluid::Shifting::None ? "none" : "fickian") == "none"
-                    ? fluid::Shifting::None
-                    : fluid::Shifting::Fickian;
+  sc.shifting = f.choice_or("shifting", fluid::kShiftingNames, sc.shifting);
   sc.shifting_coefficient = f.number_or("shifting_coefficient", sc.shifting_coefficient);
   sc.shifting_max = f.number_or("shifting_max", sc.shifting_max);
   c.fluid.skin = f.number("neighbour_skin");
   c.fluid.skip_inactive = f.boolean("skip_inactive");
-  // (the key table has already checked the name)
-  c.fluid.store_order = f.string("store_order") == "cells" ? fluid::StoreOrder::Cells : fluid::StoreOrder::Slices;
+  c.fluid.store_order = f.choice("store_order", fluid::kStoreOrderNames);
   c.fluid.scheme = sc;
 
   Scope s = root.section("solver");
-  const std::string type = s.string("type");
-  // (the key table has already checked the name against the allowed ones)
-  const auto solver = fluid::solver_type_from_name(type);
-  if (!solver) throw CaseError(origin + ": solver.type: unknown solver \"" + type + "\"");
-  c.fluid.solver.type = *solver;
+  c.fluid.solver.type = s.choice("type", fluid::kSolverTypeNames);
   c.fluid.solver.tolerance = s.number("tolerance");
   c.fluid.solver.max_iterations = static_cast<int>(s.integer("max_iterations"));
 
@@ -481,7 +446,7 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   try {
     c.fluid.validate();
     c.erosion.validate();
-    if (c.sediment_mode == "dem") c.grains.validate();
+    if (c.sediment_mode == coupling::SedimentMode::Dem) c.grains.validate();
   } catch (const std::invalid_argument& e) {
     throw CaseError(origin + ": " + e.what());
   }

@@ -93,11 +93,7 @@ DryCase read_dry_case(Scope& root, Case& c, const std::string& origin) {
   for (auto& p : root.list("grain_probe")) {
     GrainProbe gp;
     gp.name = p.string("name");
-    const std::string type = p.string("type");
-    gp.type = type == "repose_angle" ? GrainProbeType::ReposeAngle
-              : type == "front"      ? GrainProbeType::Front
-              : type == "height"     ? GrainProbeType::Height
-                                     : GrainProbeType::Moving;
+    gp.type = p.choice("type", kGrainProbeTypeNames);
     gp.origin = p.number("origin");
     gp.max_gap = p.number_or("max_gap", 2.0 * s.grains.diameter);
     d.probes.push_back(gp);

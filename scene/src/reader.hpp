@@ -2,12 +2,15 @@
 // Typed, validated access to a parsed TOML case, driven by the key table (keys.hpp).
 // Every value read is also written to the resolved table, so the resolved case lists every
 // key with its default filled in. Keys never read are reported as unknown.
+#include "scour/core/names.hpp"
 #include "scour/scene/case.hpp"
 #include "scour/scene/keys.hpp"
 
 #include <toml++/toml.h>
 
+#include <array>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -27,6 +30,16 @@ class Scope {
   bool boolean_or(std::string_view key, bool fallback);
   std::string string(std::string_view key);
   std::string string_or(std::string_view key, const std::string& fallback);
+  // A string key whose choices are a name table (core/names.hpp): the value the name stands
+  // for; choice_or's fallback is the value a preset or the caller chose.
+  template <class E, std::size_t N>
+  E choice(std::string_view key, const std::array<core::Named<E>, N>& names) {
+    return named(key, names, string(key));
+  }
+  template <class E, std::size_t N>
+  E choice_or(std::string_view key, const std::array<core::Named<E>, N>& names, E fallback) {
+    return named(key, names, string_or(key, std::string(core::name_of(names, fallback))));
+  }
   Vec3 vector(std::string_view key, int dim);
   Vec3 vector_or(std::string_view key, int dim, const Vec3& fallback);
   std::vector<Vec3> vector_list(std::string_view key, int dim, std::size_t min_points);
@@ -49,6 +62,12 @@ class Scope {
   const toml::node* value_or_default(std::string_view key, toml::table& holder, bool& is_auto);
   void check_range(std::string_view key, double v) const;
   void record(std::string_view key);
+  template <class E, std::size_t N>
+  E named(std::string_view key, const std::array<core::Named<E>, N>& names, const std::string& v) const {
+    if (const auto e = core::from_name(names, v)) return *e;
+    // string() has checked v against the key table's choices: they are not this table's names.
+    throw std::logic_error("case key " + spec_ + std::string(key) + ": its choices are not its name table's");
+  }
 
   Reader* reader_;
   const toml::table* in_;

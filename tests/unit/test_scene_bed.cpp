@@ -78,7 +78,7 @@ max = [0.4, 0.15]
   EXPECT_EQ(surface, 40);
   EXPECT_EQ(dummy, 160);
   EXPECT_EQ(c.fluid.sediment_density, 2650.0);
-  EXPECT_EQ(c.sediment_mode, "pickup");
+  EXPECT_EQ(c.sediment_mode, scour::coupling::SedimentMode::Pickup);
   // Cases with a bed get the contract's probes.
   std::map<std::string, scour::coupling::ProbeType> probes;
   for (const auto& q : c.probes) probes[q.name] = q.type;

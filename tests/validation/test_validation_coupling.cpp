@@ -45,7 +45,7 @@ scour::coupling::SimulationConfig config(const scour::scene::Case& c) {
   cfg.probes = c.probes;
   cfg.erosion = c.erosion;
   cfg.erosion_enabled = c.erosion_enabled;
-  cfg.sediment_mode = c.sediment_mode == "dem" ? scour::coupling::SedimentMode::Dem : scour::coupling::SedimentMode::Pickup;
+  cfg.sediment_mode = c.sediment_mode;
   cfg.grains = c.grains;
   for (const auto& q : c.reference_bed) cfg.reference_bed.emplace_back(q[0], q[1]);
   return cfg;

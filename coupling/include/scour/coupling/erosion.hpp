@@ -4,10 +4,12 @@
 // shear pick-up (9), impact pick-up (11), re-exposure of the dummies behind a picked
 // particle (13). 2D. The pure functions are the equations; ErosionModel keeps the per-particle
 // ring buffers and applies the rules once per MPS step.
+#include "scour/core/names.hpp"
 #include "scour/coupling/bed.hpp"
 #include "scour/fluid/neighbour_grid.hpp"
 #include "scour/io/archive.hpp"
 
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
@@ -20,6 +22,12 @@ enum class ImpactDifference {
   Step,    // literal: running mean now minus running mean one MPS step earlier
 };
 enum class ReleaseVelocity { Rest, Flow };  // velocity a picked particle starts with
+// The case file's words (erosion.impact_difference, .release_velocity, .shear_speed).
+inline constexpr std::array kImpactDifferenceNames{core::Named{ImpactDifference::Window, "window"},
+                                                   core::Named{ImpactDifference::Step, "step"}};
+inline constexpr std::array kReleaseVelocityNames{core::Named{ReleaseVelocity::Rest, "rest"},
+                                                  core::Named{ReleaseVelocity::Flow, "flow"}};
+inline constexpr std::array kShearSpeedNames{core::Named{true, "absolute"}, core::Named{false, "signed"}};  // shear_absolute
 
 struct ErosionParams {
   double u_bcr = 0.8;           // m/s, eq. (9) (Lane 1955)

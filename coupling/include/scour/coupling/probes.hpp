@@ -1,5 +1,6 @@
 #pragma once
 // Probes: named scalar measurements of the particle state, one column each in series.csv.
+#include "scour/core/names.hpp"
 #include "scour/fluid/particles.hpp"
 
 #include <array>
@@ -15,6 +16,11 @@ namespace scour::coupling {
 // SedimentW and SedimentZ: mean vertical velocity and mean height of the sediment particles
 // (kind 3, moving grains) inside the region.
 enum class ProbeType { Front, Height, MeanPressure, ScourDepth, BedVolume, Discharge, SedimentW, SedimentZ };
+inline constexpr std::array kProbeTypeNames{
+    core::Named{ProbeType::Front, "front"},           core::Named{ProbeType::Height, "height"},
+    core::Named{ProbeType::MeanPressure, "mean_pressure"}, core::Named{ProbeType::ScourDepth, "scour_depth"},
+    core::Named{ProbeType::BedVolume, "bed_volume"},  core::Named{ProbeType::Discharge, "discharge"},
+    core::Named{ProbeType::SedimentW, "sediment_w"},  core::Named{ProbeType::SedimentZ, "sediment_z"}};  // probe[].type
 inline bool is_bed_probe(ProbeType t) { return t == ProbeType::ScourDepth || t == ProbeType::BedVolume; }
 
 struct ProbeSpec {
@@ -26,7 +32,7 @@ struct ProbeSpec {
   double min_pnd_ratio = 0.5; // Front, Height: ignore spray (n < ratio n0)
 };
 
-ProbeType probe_type_from(const std::string& s);  // front | height | mean_pressure | scour_depth | bed_volume | discharge | sediment_w | sediment_z
+ProbeType probe_type_from(const std::string& s);  // a name of kProbeTypeNames; throws std::invalid_argument for none
 
 // Evaluates a probe; returns 0 when no particle qualifies. n0 is the reference PND.
 template <int D>

@@ -8,6 +8,7 @@
 #include "scour/fluid/fluid_solver.hpp"
 #include "scour/fluid/operators.hpp"
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,6 +19,8 @@ namespace scour::coupling {
 // particle that never rejoins the bed (the paper); dem = a DEM grain carried by the flow
 // that may settle and rejoin the bed (docs/coupling.md). 2D only.
 enum class SedimentMode { Pickup, Dem };
+inline constexpr std::array kSedimentModeNames{core::Named{SedimentMode::Pickup, "pickup"},
+                                              core::Named{SedimentMode::Dem, "dem"}};  // sediment.mode
 
 struct SimulationConfig {
   fluid::FluidParams fluid;

@@ -3,6 +3,7 @@
 //   explicit viscosity + gravity -> predicted positions -> collision -> PND n*
 //   -> free surface -> pressure Poisson equation -> pressure-gradient correction.
 #include "scour/core/constants.hpp"
+#include "scour/core/names.hpp"
 #include "scour/fluid/neighbour_grid.hpp"
 #include "scour/fluid/kernel.hpp"
 #include "scour/fluid/ppe.hpp"
@@ -18,6 +19,8 @@ namespace scour::fluid {
 
 // How the particle store is sorted every few steps (FluidSolver::store_order).
 enum class StoreOrder { Slices, Cells };
+inline constexpr std::array kStoreOrderNames{core::Named{StoreOrder::Slices, "slices"},
+                                            core::Named{StoreOrder::Cells, "cells"}};  // fluid.store_order
 
 struct FluidParams {
   double spacing = 0.01;           // l0 (m)

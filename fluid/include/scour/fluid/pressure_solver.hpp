@@ -1,6 +1,9 @@
 #pragma once
 // Linear solvers for the pressure Poisson equation behind one interface (DESIGN.md).
+#include "scour/core/names.hpp"
 #include "scour/fluid/ppe.hpp"
+
+#include <array>
 
 #include <cstddef>
 #include <memory>
@@ -28,10 +31,17 @@ inline bool auto_prefers_amg(int ssor_iterations, int amg_iterations) {
   return ssor_iterations > kAutoAmgIterationCost * amg_iterations;
 }
 
-// The name of each type in case files (solver.type) and summaries, and back (nullopt for a
-// name that is none of them).
-std::string_view solver_type_name(SolverType t);
-std::optional<SolverType> solver_type_from_name(std::string_view name);
+// The name of each type in case files (solver.type) and summaries, in the order the key
+// reference lists them.
+inline constexpr std::array kSolverTypeNames{
+    core::Named{SolverType::Auto, "auto"},     core::Named{SolverType::CgIncompleteCholesky, "cg-ic"},
+    core::Named{SolverType::CgJacobi, "cg-jacobi"}, core::Named{SolverType::CgSsor, "cg-ssor"},
+    core::Named{SolverType::CgAmg, "cg-amg"},  core::Named{SolverType::Cholmod, "cholmod"}};
+// The name of a type ("unknown" for none), and back (nullopt for a name that is none of them).
+inline std::string_view solver_type_name(SolverType t) { return core::name_of(kSolverTypeNames, t); }
+inline std::optional<SolverType> solver_type_from_name(std::string_view name) {
+  return core::from_name(kSolverTypeNames, name);
+}
 
 // cg-ssor's diagonal W in its preconditioner M = (W + L) W^-1 (W + L)^T (ssor_cg.hpp):
 // Modified, the relaxed modified rule (M nearly keeps A's row sums), or Omega, classic SSOR's

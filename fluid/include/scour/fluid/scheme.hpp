@@ -1,6 +1,9 @@
 #pragma once
 // The fluid options as data (DESIGN.md "Scheme"): every member is switchable from the
 // case file by a string key; presets fill them, single keys override a preset.
+#include "scour/core/names.hpp"
+
+#include <array>
 #include <string_view>
 
 namespace scour::fluid {
@@ -27,6 +30,19 @@ enum class SurfaceDetection { Pnd, Count, PndAndCount };
 // diffusion down the particle-concentration gradient, tangential at the free surface; see
 // shifting_displacement in operators.hpp). Velocities are not altered.
 enum class Shifting { None, Fickian };
+
+// The case file's words for them (fluid.gradient, .laplacian, .source, .surface_detection,
+// .shifting): core/names.hpp.
+inline constexpr std::array kGradientNames{core::Named{Gradient::Paper, "paper"}, core::Named{Gradient::Min, "min"},
+                                           core::Named{Gradient::Cmps, "cmps"}};
+inline constexpr std::array kLaplacianNames{core::Named{Laplacian::Standard, "standard"},
+                                            core::Named{Laplacian::HigherOrder, "hl"}};
+inline constexpr std::array kSourceNames{core::Named{Source::Pnd, "pnd"}, core::Named{Source::Mixed, "mixed"},
+                                         core::Named{Source::HsEcs, "hs-ecs"}};
+inline constexpr std::array kSurfaceDetectionNames{core::Named{SurfaceDetection::Pnd, "pnd"},
+                                                   core::Named{SurfaceDetection::Count, "count"},
+                                                   core::Named{SurfaceDetection::PndAndCount, "pnd+count"}};
+inline constexpr std::array kShiftingNames{core::Named{Shifting::None, "none"}, core::Named{Shifting::Fickian, "fickian"}};
 
 struct Scheme {
   Gradient gradient = Gradient::Min;
@@ -70,5 +86,10 @@ inline Scheme accurate_scheme() {
   s.source_relaxation = 0.1;
   return s;
 }
+
+// The presets by name (fluid.scheme).
+using SchemePreset = Scheme (*)();
+inline constexpr std::array kSchemePresetNames{core::Named<SchemePreset>{paper_scheme, "paper"},
+                                               core::Named<SchemePreset>{accurate_scheme, "accurate"}};
 
 }  // namespace scour::fluid

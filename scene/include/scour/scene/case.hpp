@@ -4,6 +4,8 @@
 #include "scour/coupling/erosion.hpp"
 #include "scour/coupling/grain_phase.hpp"
 #include "scour/coupling/probes.hpp"
+#include "scour/coupling/simulation.hpp"
+#include "scour/core/names.hpp"
 #include "scour/fluid/fluid_solver.hpp"
 #include "scour/scene/dry_case.hpp"
 
@@ -60,7 +62,7 @@ struct Tank {
 // is "right".
 struct WallLine {
   std::vector<Vec3> points;
-  bool fluid_left = true;
+  bool fluid_left = true;  // wall[].fluid_side, kFluidSideNames
   int layers = 3;
   double remove_at = -1;  // dry cases: time (s) at which this wall (a gate) is removed; < 0 never
   int line = 0;
@@ -70,6 +72,8 @@ struct WallLine {
 // flagged movable_bed; the top particle of each column (and any whose side faces open
 // water above the neighbouring column's surface) is kind 0, the rest kind 1. A box bed is
 // stored as a level surface from min.x to max.x at max.y with base min.y.
+inline constexpr std::array kFluidSideNames{core::Named{true, "left"}, core::Named{false, "right"}};
+
 struct Bed {
   std::vector<Vec3> surface;  // x strictly increasing
   double thickness = 0;       // > 0: bottom = surface - thickness; else bottom = base
@@ -108,7 +112,7 @@ struct Case {
   std::vector<Tank> tanks;
   std::vector<WallLine> walls;
   std::vector<Bed> beds;
-  std::string sediment_mode = "pickup";
+  coupling::SedimentMode sediment_mode = coupling::SedimentMode::Pickup;
   coupling::GrainParams grains;           // dem mode
   std::vector<SedimentBox> sediment_boxes;
   bool erosion_enabled = true;

@@ -1,6 +1,7 @@
 #pragma once
 // Dry granular cases (no water): grains, contact law, grain boxes or a pour, walls as DEM
 // segments. They run on the DEM module alone (scour::sediment), with no pressure solve.
+#include "scour/core/names.hpp"
 #include "scour/sediment/dry_scene.hpp"
 
 #include <array>
@@ -10,6 +11,9 @@
 namespace scour::scene {
 
 enum class GrainProbeType { ReposeAngle, Front, Height, Moving };
+inline constexpr std::array kGrainProbeTypeNames{
+    core::Named{GrainProbeType::ReposeAngle, "repose_angle"}, core::Named{GrainProbeType::Front, "front"},
+    core::Named{GrainProbeType::Height, "height"}, core::Named{GrainProbeType::Moving, "moving"}};  // grain_probe[].type
 
 struct GrainProbe {
   std::string name;

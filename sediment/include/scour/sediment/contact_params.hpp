@@ -3,6 +3,10 @@
 // docs/dem.md §2 maps each formula here to its equation.
 #pragma once
 
+#include "scour/core/names.hpp"
+
+#include <array>
+
 namespace scour::sediment {
 
 enum class NormalLaw {
@@ -14,6 +18,10 @@ enum class RollingLaw {
   none,
   epsd,  // elastic–plastic spring–dashpot, Ai, Chen, Rotter & Ooi (2011) model C
 };
+
+inline constexpr std::array kNormalLawNames{core::Named{NormalLaw::linear, "linear"},
+                                            core::Named{NormalLaw::hertz, "hertz"}};
+inline constexpr std::array kRollingLawNames{core::Named{RollingLaw::none, "none"}, core::Named{RollingLaw::epsd, "epsd"}};
 
 struct ContactParams {
   NormalLaw normal = NormalLaw::linear;
