@@ -61,11 +61,12 @@ int main(int argc, char** argv) {
     std::cout << "| key | type | unit | default | range / choices | meaning |\n|---|---|---|---|---|---|\n";
     for (const auto& k : scene::case_keys()) {
       std::string range(k.choices);
-      if (range.empty() && (std::isfinite(k.min) || std::isfinite(k.max))) {
+      const core::Range& kr = k.range;
+      if (range.empty() && kr.bounded()) {
         std::ostringstream r;
-        if (std::isfinite(k.min)) r << (k.min_open ? "> " : ">= ") << k.min;
-        if (std::isfinite(k.min) && std::isfinite(k.max)) r << ", ";
-        if (std::isfinite(k.max)) r << (k.max_open ? "< " : "<= ") << k.max;
+        if (std::isfinite(kr.min)) r << (kr.min_open ? "> " : ">= ") << kr.min;
+        if (std::isfinite(kr.min) && std::isfinite(kr.max)) r << ", ";
+        if (std::isfinite(kr.max)) r << (kr.max_open ? "< " : "<= ") << kr.max;
         range = r.str();
       }
       std::string def(k.default_value.empty() ? "required" : k.default_value);

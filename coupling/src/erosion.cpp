@@ -1,5 +1,7 @@
 #include "scour/coupling/erosion.hpp"
 
+#include "scour/coupling/keys.hpp"
+
 #include "scour/fluid/kernel.hpp"
 
 #include <CGAL/Simple_cartesian.h>
@@ -17,26 +19,20 @@ namespace scour::coupling {
 namespace {
 using Kernel = CGAL::Simple_cartesian<double>;
 
-void require(bool ok, const char* key, double v, const char* expected) {
-  if (ok) return;
-  std::ostringstream s;
-  s << key << " = " << v << ": expected " << expected;
-  throw std::invalid_argument(s.str());
-}
-
 struct ToPoint {
   Kernel::Point_2 operator()(const Vec2& x) const { return {x[0], x[1]}; }
 };
 }  // namespace
 
 void ErosionParams::validate() const {
-  require(u_bcr > 0, "erosion.shear_velocity", u_bcr, "> 0 m/s");
-  require(v_bcr > 0, "erosion.impact_velocity", v_bcr, "> 0 m/s");
-  require(shear_steps >= 0, "erosion.shear_steps", shear_steps, ">= 0");
-  require(impact_steps >= 0, "erosion.impact_steps", impact_steps, ">= 0");
-  require(re_velocity >= 1 && re_velocity <= 5, "erosion.re_velocity", re_velocity, "in [1, 5] (x spacing)");
-  require(re_slope >= 1 && re_slope <= 5, "erosion.re_slope", re_slope, "in [1, 5] (x spacing)");
-  require(re_expose >= 1 && re_expose <= 5, "erosion.re_expose", re_expose, "in [1, 5] (x spacing)");
+  using core::require;
+  require(key::erosion_shear_velocity, u_bcr);
+  require(key::erosion_impact_velocity, v_bcr);
+  require(key::erosion_shear_steps, shear_steps);
+  require(key::erosion_impact_steps, impact_steps);
+  require(key::erosion_re_velocity, re_velocity);
+  require(key::erosion_re_slope, re_slope);
+  require(key::erosion_re_expose, re_expose);
 }
 
 double local_bed_slope(std::span<const Vec2> pts) {

@@ -1,9 +1,12 @@
 #include "scour/coupling/grain_phase.hpp"
 
 #include "scour/coupling/grain_forces.hpp"
+#include "scour/coupling/keys.hpp"
 #include "scour/fluid/fluid_solver.hpp"
 #include "scour/fluid/kernel.hpp"
+#include "scour/fluid/keys.hpp"
 #include "scour/sediment/grains.hpp"
+#include "scour/sediment/keys.hpp"
 
 #include <Eigen/Dense>
 
@@ -17,13 +20,6 @@ namespace scour::coupling {
 
 namespace {
 using V2 = Eigen::Vector2d;
-
-void require(bool ok, const char* key, double v, const char* expected) {
-  if (ok) return;
-  std::ostringstream s;
-  s << key << " = " << v << ": expected " << expected;
-  throw std::invalid_argument(s.str());
-}
 
 sediment::ContactParams with_stiffness(const GrainParams& g, double l0, double grain_mass) {
   sediment::ContactParams c = g.contact;
@@ -45,13 +41,14 @@ constexpr double kInnerRing = 1.5;   // × l0: inner radius of the ring that sam
 }  // namespace
 
 void GrainParams::validate() const {
-  require(density > 0, "sediment.density", density, "> 0 kg/m3");
-  require(added_mass >= 0 && added_mass <= 2, "sediment.added_mass", added_mass, "in [0, 2]");
-  require(fluid_radius >= 1.5 && fluid_radius <= 5, "sediment.fluid_radius", fluid_radius, "in [1.5, 5] (x spacing)");
-  require(resettle_speed > 0, "sediment.resettle_speed", resettle_speed, "> 0 m/s");
-  require(resettle_time >= 0, "sediment.resettle_time", resettle_time, ">= 0 s");
-  require(cover_ratio > 0 && cover_ratio <= 1.5, "sediment.cover_ratio", cover_ratio, "in (0, 1.5]");
-  require(max_overlap > 0 && max_overlap < 0.5, "contact.max_overlap", max_overlap, "in (0, 0.5)");
+  using core::require;
+  require(fluid::key::sediment_density, density);
+  require(key::sediment_added_mass, added_mass);
+  require(key::sediment_fluid_radius, fluid_radius);
+  require(key::sediment_resettle_speed, resettle_speed);
+  require(key::sediment_resettle_time, resettle_time);
+  require(key::sediment_cover_ratio, cover_ratio);
+  require(sediment::key::contact_max_overlap, max_overlap);
   contact.validate();
 }
 

@@ -1,5 +1,6 @@
 #include "scour/fluid/fluid_solver.hpp"
 
+#include "scour/fluid/keys.hpp"
 #include "scour/fluid/operators.hpp"
 
 #include <algorithm>
@@ -19,13 +20,6 @@ inline std::ptrdiff_t ssize(std::size_t n) { return static_cast<std::ptrdiff_t>(
 // The flags the neighbour build reads (skip_inactive's seeds and the movable bed).
 constexpr std::uint8_t kListFlags = flag::driven | flag::movable_bed;
 
-void require(bool ok, const char* name, double value, const char* expected) {
-  if (ok) return;
-  std::ostringstream s;
-  s << name << " = " << value << ": expected " << expected;
-  throw std::invalid_argument(s.str());
-}
-
 template <int D>
 std::array<double, 3> to3(const Vec<D>& x) {
   std::array<double, 3> a{0, 0, 0};
@@ -44,35 +38,32 @@ const char* to_string(DtLimit l) {
 }
 
 void FluidParams::validate() const {
-  require(spacing > 0, "particles.spacing", spacing, "> 0 m");
-  require(density > 0, "fluid.density", density, "> 0 kg/m3");
-  require(sediment_density > 0, "sediment.density", sediment_density, "> 0 kg/m3");
-  require(viscosity >= 0, "fluid.viscosity", viscosity, ">= 0 m2/s");
-  require(re_pnd >= 1.5 && re_pnd <= 5, "fluid.re_pnd", re_pnd, "in [1.5, 5] (x spacing)");
-  require(re_lap >= re_pnd && re_lap <= 6, "fluid.re_laplacian", re_lap, "in [re_pnd, 6] (x spacing)");
-  require(surface_beta > 0 && surface_beta < 1, "fluid.surface_beta", surface_beta, "in (0, 1)");
-  require(count_beta > 0 && count_beta < 1, "fluid.surface_count_beta", count_beta, "in (0, 1)");
-  require(courant > 0 && courant <= 1, "time.courant", courant, "in (0, 1]");
-  require(dt_max > 0, "time.dt_max", dt_max, "> 0 s");
-  require(skin > 0 && skin <= 2, "fluid.neighbour_skin", skin, "in (0, 2] (x spacing)");
-  require(max_speed > 0, "stability.max_speed", max_speed, "> 0 m/s");
-  require(max_pnd_ratio > 1, "stability.max_pnd_ratio", max_pnd_ratio, "> 1");
-  require(outside_margin > 0, "stability.outside_margin", outside_margin, "> 0 (x spacing)");
-  require(scheme.collision_distance > 0 && scheme.collision_distance < 1, "fluid.collision_distance",
-          scheme.collision_distance, "in (0, 1) (x spacing)");
-  require(scheme.collision_restitution >= 0 && scheme.collision_restitution <= 1,
-          "fluid.collision_restitution", scheme.collision_restitution, "in [0, 1]");
-  require(scheme.source_relaxation > 0 && scheme.source_relaxation <= 1, "fluid.source_relaxation",
-          scheme.source_relaxation, "in (0, 1]");
-  require(scheme.shifting_coefficient > 0 && scheme.shifting_coefficient <= 0.5, "fluid.shifting_coefficient",
-          scheme.shifting_coefficient, "in (0, 0.5]");
-  require(scheme.shifting_max > 0 && scheme.shifting_max <= 0.5, "fluid.shifting_max", scheme.shifting_max,
-          "in (0, 0.5] (x spacing)");
-  require(scheme.ds_distance > 0 && scheme.ds_distance <= 1, "fluid.ds_distance", scheme.ds_distance,
-          "in (0, 1] (x spacing)");
-  require(scheme.ds_relaxation > 0 && scheme.ds_relaxation <= 1, "fluid.ds_relaxation", scheme.ds_relaxation,
-          "in (0, 1]");
-  require(scheme.compressibility >= 0, "fluid.compressibility", scheme.compressibility, ">= 0 1/Pa");
+  using core::require;
+  require(key::particles_spacing, spacing);
+  require(key::fluid_density, density);
+  require(key::sediment_density, sediment_density);
+  require(key::fluid_viscosity, viscosity);
+  require(key::fluid_re_pnd, re_pnd);
+  require(key::fluid_re_laplacian, re_lap);
+  require(re_lap >= re_pnd, key::fluid_re_laplacian.key, re_lap, ">= re_pnd");  // the one cross-check of the radii
+  require(key::fluid_surface_beta, surface_beta);
+  require(key::fluid_surface_count_beta, count_beta);
+  require(key::time_courant, courant);
+  require(key::time_viscous_number, viscous_number);
+  require(key::time_dt_max, dt_max);
+  require(key::fluid_neighbour_skin, skin);
+  require(key::stability_max_speed, max_speed);
+  require(key::stability_max_pnd_ratio, max_pnd_ratio);
+  require(key::stability_outside_margin, outside_margin);
+  require(key::stability_max_failed_solves, max_failed_solves);
+  require(key::fluid_collision_distance, scheme.collision_distance);
+  require(key::fluid_collision_restitution, scheme.collision_restitution);
+  require(key::fluid_source_relaxation, scheme.source_relaxation);
+  require(key::fluid_shifting_coefficient, scheme.shifting_coefficient);
+  require(key::fluid_shifting_max, scheme.shifting_max);
+  require(key::fluid_ds_distance, scheme.ds_distance);
+  require(key::fluid_ds_relaxation, scheme.ds_relaxation);
+  require(key::fluid_compressibility, scheme.compressibility);
 }
 
 template <int D>

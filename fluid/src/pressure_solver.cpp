@@ -3,6 +3,7 @@
 #include "amg_cg.hpp"
 #include "cg_common.hpp"
 #include "ssor_cg.hpp"
+#include "scour/fluid/keys.hpp"
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/IterativeLinearSolvers>
@@ -250,8 +251,8 @@ SsorDiagonal resolved_ssor_diagonal(SsorDiagonal d, int dimension) {
 }
 
 std::unique_ptr<PressureSolver> make_pressure_solver(const SolverParams& p) {
-  if (!(p.tolerance > 0 && p.tolerance < 1)) throw std::invalid_argument("solver tolerance must lie in (0, 1)");
-  if (p.max_iterations < 1) throw std::invalid_argument("solver max_iterations must be >= 1");
+  core::require(key::solver_tolerance, p.tolerance);
+  core::require(key::solver_max_iterations, p.max_iterations);
   switch (p.type) {
     case SolverType::CgIncompleteCholesky:
       return std::make_unique<CgSolver<Eigen::IncompleteCholesky<double, Eigen::Lower>>>(p, "cg-ic");

@@ -400,7 +400,7 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   c.fluid.count_beta = f.number("surface_count_beta");
   c.fluid.re_pnd = f.number("re_pnd");
   c.fluid.re_lap = f.number("re_laplacian");
-  if (c.fluid.re_lap < c.fluid.re_pnd) f.fail("re_laplacian", "expected re_laplacian >= re_pnd");
+  // re_laplacian >= re_pnd: FluidParams::validate checks it, below.
   sc.collision = f.boolean_or("collision", sc.collision);
   sc.collision_distance = f.number("collision_distance");
   sc.collision_restitution = f.number("collision_restitution");
@@ -448,7 +448,7 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
     c.erosion.validate();
     if (c.sediment_mode == coupling::SedimentMode::Dem) c.grains.validate();
   } catch (const std::invalid_argument& e) {
-    throw CaseError(origin + ": " + e.what());
+    throw CaseError(reader.located(e.what()));
   }
   std::ostringstream text;
   text << "# Resolved by scour: every key with its value as run.\n" << reader.resolved() << "\n";

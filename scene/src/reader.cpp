@@ -13,18 +13,6 @@ std::string fmt_num(double v) {
   return s.str();
 }
 
-std::string range_text(const KeySpec& k) {
-  std::ostringstream s;
-  const bool lo = std::isfinite(k.min), hi = std::isfinite(k.max);
-  if (lo && hi)
-    s << (k.min_open ? "(" : "[") << k.min << ", " << k.max << (k.max_open ? ")" : "]");
-  else if (lo)
-    s << (k.min_open ? "> " : ">= ") << k.min;
-  else if (hi)
-    s << (k.max_open ? "< " : "<= ") << k.max;
-  return s.str();
-}
-
 std::size_t edit_distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> d(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
@@ -61,6 +49,15 @@ Reader::Reader(const toml::table& in, std::string origin, std::set<std::string> 
 Scope Reader::root() { return Scope(this, &in_, &out_, "", ""); }
 
 void Reader::check_unknown() const { walk(in_, "", ""); }
+
+std::string Reader::located(std::string_view message) const {
+  const std::string key(message.substr(0, message.find(" = ")));
+  if (set_keys_.count(key)) return "--set " + std::string(message);
+  std::string where = origin_;
+  if (const toml::node* n = in_.at_path(key).node(); n && n->source().begin.line > 0)
+    where += ":" + std::to_string(n->source().begin.line);
+  return where + ": " + std::string(message);
+}
 
 void Reader::walk(const toml::table& t, const std::string& path, const std::string& spec) const {
   for (auto&& [k, v] : t) {
@@ -138,12 +135,8 @@ const toml::node* Scope::value_or_default(std::string_view key, toml::table& hol
 
 void Scope::check_range(std::string_view key, double v) const {
   const KeySpec& k = spec(key);
-  const bool ok = std::isfinite(v) && (k.min_open ? v > k.min : v >= k.min) &&
-                  (k.max_open ? v < k.max : v <= k.max);
-  if (!ok) {
-    std::string unit = (!k.unit.empty() && k.unit != "-") ? " " + std::string(k.unit) : "";
-    fail(key, "expected a value " + range_text(k) + unit + ", got " + fmt_num(v));
-  }
+  if (!std::isfinite(v) || !k.range.contains(v))
+    fail(key, "expected a value " + core::Param{k.key, k.unit, k.range}.expected() + ", got " + fmt_num(v));
 }
 
 namespace {

@@ -84,6 +84,9 @@ class Reader {
   void check_unknown() const;
   const toml::table& resolved() const { return out_; }
   const std::string& origin() const { return origin_; }
+  // A validate() message ("KEY = VALUE: expected ...") prefixed with where KEY was given:
+  // "file:line: ", "--set ", or the file alone (a default, or a key in an array of tables).
+  std::string located(std::string_view message) const;
 
  private:
   friend class Scope;

@@ -1,5 +1,7 @@
 #include "scour/sediment/contact_params.hpp"
 
+#include "scour/sediment/keys.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -7,42 +9,19 @@
 #include <string>
 
 namespace scour::sediment {
-namespace {
-
-[[noreturn]] void reject(const char* name, double value, const char* range) {
-  std::ostringstream os;
-  os << "contact parameter " << name << " = " << value << " is out of range, expected "
-     << range;
-  throw std::invalid_argument(os.str());
-}
-
-}  // namespace
-
 void ContactParams::validate() const {
-  if (!(stiffness > 0.0) || !std::isfinite(stiffness)) reject("stiffness", stiffness, "> 0 N/m");
-  if (!(youngs_modulus > 0.0) || !std::isfinite(youngs_modulus)) {
-    reject("youngs_modulus", youngs_modulus, "> 0 Pa");
-  }
-  if (!(poisson_ratio > -1.0 && poisson_ratio < 0.5)) {
-    reject("poisson_ratio", poisson_ratio, "(-1, 0.5)");
-  }
-  if (!(restitution > 0.0 && restitution <= 1.0)) reject("restitution", restitution, "(0, 1]");
-  if (!(stiffness_ratio > 0.0 && stiffness_ratio <= 1.0)) {
-    reject("stiffness_ratio", stiffness_ratio, "(0, 1]");
-  }
-  if (!(friction >= 0.0) || !std::isfinite(friction)) reject("friction", friction, ">= 0");
-  if (!(rolling_friction >= 0.0) || !std::isfinite(rolling_friction)) {
-    reject("rolling_friction", rolling_friction, ">= 0");
-  }
-  if (!(rolling_damping >= 0.0 && rolling_damping <= 1.0)) {
-    reject("rolling_damping", rolling_damping, "[0, 1]");
-  }
-  if (!(dt_fraction >= 5.0 && dt_fraction <= 1.0e5)) {
-    reject("dt_fraction", dt_fraction, "[5, 1e5]");
-  }
-  if (!(impact_velocity > 0.0) || !std::isfinite(impact_velocity)) {
-    reject("impact_velocity", impact_velocity, "> 0 m/s");
-  }
+  using core::require;
+  // Not case keys (the case sets the stiffness from contact.max_overlap): checked here only.
+  require(stiffness > 0.0 && std::isfinite(stiffness), "contact.stiffness", stiffness, "> 0 N/m");
+  require(youngs_modulus > 0.0 && std::isfinite(youngs_modulus), "contact.youngs_modulus", youngs_modulus, "> 0 Pa");
+  require(poisson_ratio > -1.0 && poisson_ratio < 0.5, "contact.poisson_ratio", poisson_ratio, "(-1, 0.5)");
+  require(key::contact_restitution, restitution);
+  require(key::contact_stiffness_ratio, stiffness_ratio);
+  require(key::contact_friction, friction);
+  require(key::contact_rolling_friction, rolling_friction);
+  require(key::contact_rolling_damping, rolling_damping);
+  require(key::contact_dt_fraction, dt_fraction);
+  require(key::contact_impact_velocity, impact_velocity);
 }
 
 double damping_ratio(double e) {

@@ -5,6 +5,7 @@
 
 #include "dem_internal.hpp"
 #include "scour/core/constants.hpp"
+#include "scour/core/param.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,26 +17,18 @@
 namespace scour::sediment {
 
 using detail::kParallelMin;
-namespace {
-
-[[noreturn]] void reject(const char* name, double value, const char* range) {
-  std::ostringstream os;
-  os << name << " = " << value << " is out of range, expected " << range;
-  throw std::invalid_argument(os.str());
-}
-
-}  // namespace
-
 void SleepParams::validate() const {
-  if (!(speed > 0.0)) reject("sleep.speed", speed, "> 0 m/s");
-  if (!(time > 0.0)) reject("sleep.time", time, "> 0 s");
-  if (!(wake_speed >= speed)) reject("sleep.wake_speed", wake_speed, ">= sleep.speed");
-  if (!(wake_force > 0.0)) reject("sleep.wake_force", wake_force, "> 0");
-  if (check_interval < 1) reject("sleep.check_interval", check_interval, ">= 1");
+  // Not case keys: the DEM's own settings, checked here only.
+  using core::require;
+  require(speed > 0.0, "sleep.speed", speed, "> 0 m/s");
+  require(time > 0.0, "sleep.time", time, "> 0 s");
+  require(wake_speed >= speed, "sleep.wake_speed", wake_speed, ">= sleep.speed");
+  require(wake_force > 0.0, "sleep.wake_force", wake_force, "> 0");
+  require(check_interval >= 1, "sleep.check_interval", check_interval, ">= 1");
 }
 
 void NeighbourParams::validate() const {
-  if (!(skin > 0.0 && skin <= 2.0)) reject("neighbours.skin", skin, "(0, 2]");
+  core::require(skin > 0.0 && skin <= 2.0, "neighbours.skin", skin, "(0, 2]");
 }
 
 template <int D>
@@ -111,7 +104,7 @@ double DemSolver<D>::stable_dt() const {
 
 template <int D>
 void DemSolver<D>::set_dt(double dt) {
-  if (!(dt >= 0.0) || !std::isfinite(dt)) reject("dt", dt, ">= 0 s");
+  core::require(dt >= 0.0 && std::isfinite(dt), "dt", dt, ">= 0 s");
   dt_override_ = dt;
 }
 
@@ -210,7 +203,7 @@ void DemSolver<D>::step(const V& gravity, const ExternalLoad<D>& load) {
 
 template <int D>
 int DemSolver<D>::advance(double dt_total, const V& gravity, const ExternalLoad<D>& load) {
-  if (!(dt_total >= 0.0) || !std::isfinite(dt_total)) reject("dt_total", dt_total, ">= 0 s");
+  core::require(dt_total >= 0.0 && std::isfinite(dt_total), "dt_total", dt_total, ">= 0 s");
   if (dt_total == 0.0) return 0;
   prepare(gravity, load);
   // a sleeper whose external force changed noticeably is no longer in balance

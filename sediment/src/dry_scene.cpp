@@ -5,51 +5,34 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "scour/sediment/keys.hpp"
 #include "scour/sediment/probes.hpp"
 
 namespace scour::sediment {
-namespace {
-
-[[noreturn]] void reject(const char* name, double value, const char* range) {
-  std::ostringstream os;
-  os << name << " = " << value << " is out of range, expected " << range;
-  throw std::invalid_argument(os.str());
-}
-
-}  // namespace
 
 template <int D>
 void DryScene<D>::validate() const {
-  if (!(grains.diameter > 0.0)) reject("grains.diameter", grains.diameter, "> 0 m");
-  if (!(grains.density > 0.0)) reject("grains.density", grains.density, "> 0 kg/m3");
-  if (!(grains.polydispersity >= 0.0 && grains.polydispersity < 0.5)) {
-    reject("grains.polydispersity", grains.polydispersity, "[0, 0.5)");
-  }
-  if (!(end_time > 0.0)) reject("end_time", end_time, "> 0 s");
-  if (!(max_overlap >= 0.0 && max_overlap < 0.5)) reject("max_overlap", max_overlap, "[0, 0.5)");
-  if (gate && *gate >= walls.size()) {
-    reject("gate", static_cast<double>(*gate), "an index into walls");
-  }
+  using core::require;
+  require(key::grains_diameter, grains.diameter);
+  require(key::grains_density, grains.density);
+  require(key::grains_polydispersity, grains.polydispersity);
+  require(end_time > 0.0, "end_time", end_time, "> 0 s");
+  // 0: keep contact.stiffness (no softening)
+  if (max_overlap != 0.0) require(key::contact_max_overlap, max_overlap);
+  if (gate) require(*gate < walls.size(), "gate", static_cast<double>(*gate), "an index into walls");
   if (pour) {
-    if (!(pour->rate > 0.0)) reject("pour.rate", pour->rate, "> 0 grains/s");
-    if (!(pour->width >= 0.0)) reject("pour.width", pour->width, ">= 0 m");
-    if (!(pour->speed >= 0.0)) reject("pour.speed", pour->speed, ">= 0 m/s");
+    require(key::pour_rate, pour->rate);
+    require(key::pour_width, pour->width);
+    require(key::pour_speed, pour->speed);
   }
-  if (fixed_positions.size() != fixed_diameters.size()) {
-    reject("fixed_diameters", static_cast<double>(fixed_diameters.size()),
-           "one per fixed position");
-  }
-  for (double d : fixed_diameters) {
-    if (!(d > 0.0)) reject("fixed_diameters", d, "> 0 m");
-  }
+  require(fixed_positions.size() == fixed_diameters.size(), "fixed_diameters",
+          static_cast<double>(fixed_diameters.size()), "one per fixed position");
+  for (double d : fixed_diameters) require(d > 0.0, "fixed_diameters", d, "> 0 m");
   for (const auto& b : boxes) {
-    if (!(b.gap >= 0.0)) reject("box.gap", b.gap, ">= 0");
-    if (!(b.jitter >= 0.0 && b.jitter <= b.gap / (1.0 + b.gap) + 1e-12)) {
-      reject("box.jitter", b.jitter, "[0, gap / (1 + gap)]");
-    }
-    for (int k = 0; k < D; ++k) {
-      if (!(b.upper(k) > b.lower(k))) reject("box.upper", b.upper(k), "> box.lower");
-    }
+    require(key::grain_box_gap, b.gap);
+    require(key::grain_box_jitter, b.jitter);
+    require(b.jitter <= b.gap / (1.0 + b.gap) + 1e-12, key::grain_box_jitter.key, b.jitter, "<= gap / (1 + gap)");
+    for (int k = 0; k < D; ++k) require(b.upper(k) > b.lower(k), "grain_box[].max", b.upper(k), "> min");
   }
   ContactParams c = contact;
   c.validate();

@@ -1,6 +1,13 @@
 #pragma once
-// The one table of case keys: type, unit, default, range and meaning. The case reader
-// validates against it and the user guide is checked against it by a test.
+// The one table of case keys: type, unit, default, range, choices and meaning. The case
+// reader validates against it, `scour keys` prints it and the user guide is checked against
+// it by a test. The keys of the fluid, sediment and coupling params structs take their name,
+// unit and range from those modules' key declarations (scour/<module>/keys.hpp), which the
+// structs' validate() check too; choices come from the enums' name tables
+// (core/names.hpp); the table's defaults are checked against the structs' by
+// tests/unit/test_scene_keys.cpp.
+#include "scour/core/param.hpp"
+
 #include <limits>
 #include <span>
 #include <string_view>
@@ -15,9 +22,7 @@ struct KeySpec {
   KeyType type;
   std::string_view unit;           // SI unit, "-" for none
   std::string_view default_value;  // TOML literal; "" required; "auto" computed (see description)
-  double min = -std::numeric_limits<double>::infinity();
-  double max = std::numeric_limits<double>::infinity();
-  bool min_open = false, max_open = false;  // exclusive bounds
+  core::Range range{};
   std::string_view choices;        // "a|b|c" for strings
   std::string_view description;
 };

@@ -32,7 +32,7 @@ struct ContactParams {
   double stiffness_ratio = 2.0 / 7.0;  // k_t / k_n ∈ (0, 1], linear law
   double friction = 0.5;            // μ ≥ 0, Coulomb sliding friction
   RollingLaw rolling = RollingLaw::epsd;
-  double rolling_friction = 0.0;    // μ_r ≥ 0, limit torque μ_r R* |F_n|
+  double rolling_friction = 0.5;    // μ_r ≥ 0, limit torque μ_r R* |F_n| (calibrated: docs/dem.md §7.1)
   double rolling_damping = 0.3;     // η_r ∈ [0, 1], fraction of critical rolling damping
   double dt_fraction = 50.0;        // dt = t_c / dt_fraction, ∈ [5, 1e5]
   double impact_velocity = 1.0;     // m/s > 0, sets t_c of the (rate-dependent) Hertz law

@@ -8,16 +8,17 @@
 
 namespace scour::sediment {
 
+// The defaults are the scene's and the contact law's (the case keys' defaults).
 struct SandOptions {
-  double diameter = 0.01;
-  double density = 2650.0;
-  double polydispersity = 0.15;
-  double restitution = 0.5;
-  double friction = 0.5;
-  double rolling_friction = 0.5;  // calibrated: docs/dem.md §7.1
-  double max_overlap = 0.05;     // softened stiffness: 5 % of d at 1 m/s (docs/dem.md §4)
-  double impact_velocity = 1.0;  // m/s
-  std::uint64_t seed = 1;
+  double diameter = GrainSpec{}.diameter;
+  double density = GrainSpec{}.density;
+  double polydispersity = GrainSpec{}.polydispersity;
+  double restitution = ContactParams{}.restitution;
+  double friction = ContactParams{}.friction;
+  double rolling_friction = ContactParams{}.rolling_friction;  // calibrated: docs/dem.md §7.1
+  double max_overlap = DryScene<2>{}.max_overlap;  // softened stiffness: 5 % of d at 1 m/s (docs/dem.md §4)
+  double impact_velocity = ContactParams{}.impact_velocity;  // m/s
+  std::uint64_t seed = GrainSpec{}.seed;
 };
 
 // Grains poured from a slot 5 d wide that rises with the heap (released 1 d above the

@@ -17,7 +17,7 @@ namespace scour::sediment {
 struct GrainSpec {
   double diameter = 0.01;      // mean diameter d (m)
   double density = 2650.0;     // ρ_s (kg/m3)
-  double polydispersity = 0.0; // diameters uniform in d (1 ± p), p ∈ [0, 0.5)
+  double polydispersity = 0.15; // diameters uniform in d (1 ± p), p ∈ [0, 0.5)
   std::uint64_t seed = 1;      // random diameters and pour positions
 };
 
@@ -66,8 +66,8 @@ struct DryScene {
   double end_time = 1.0;            // s
   // If > 0, contact.stiffness (linear law) is replaced by the softened stiffness for
   // which a head-on impact of the heaviest grain on a wall at contact.impact_velocity
-  // overlaps by this fraction of the mean diameter (stiffness_for_overlap).
-  double max_overlap = 0.0;
+  // overlaps by this fraction of the mean diameter (stiffness_for_overlap); 0 keeps it.
+  double max_overlap = 0.05;
   void validate() const;  // throws std::invalid_argument naming the bad key
 };
 

@@ -1,0 +1,24 @@
+#pragma once
+// The case keys of ErosionParams and GrainParams (erosion.hpp, grain_phase.hpp); sediment.density
+// (both GrainParams::density and FluidParams::sediment_density) is fluid::key::sediment_density.
+// Each is a core::Param: the dotted case key, its unit and its range. The params structs'
+// validate() check against these, and scene's key table (scene/src/keys.cpp) states them
+// from here, so the reader, `scour keys` and validate() read one range.
+#include "scour/core/param.hpp"
+
+namespace scour::coupling::key {
+
+inline constexpr core::Param sediment_resettle_speed{"sediment.resettle_speed", "m/s", core::above(0)};
+inline constexpr core::Param sediment_resettle_time{"sediment.resettle_time", "s", core::closed(0, 100)};
+inline constexpr core::Param sediment_cover_ratio{"sediment.cover_ratio", "-", core::open_closed(0, 1.5)};
+inline constexpr core::Param sediment_added_mass{"sediment.added_mass", "-", core::closed(0, 2)};
+inline constexpr core::Param sediment_fluid_radius{"sediment.fluid_radius", "spacing", core::closed(1.5, 5)};
+inline constexpr core::Param erosion_shear_velocity{"erosion.shear_velocity", "m/s", core::above(0)};
+inline constexpr core::Param erosion_impact_velocity{"erosion.impact_velocity", "m/s", core::above(0)};
+inline constexpr core::Param erosion_shear_steps{"erosion.shear_steps", "-", core::closed(0, 1e6)};
+inline constexpr core::Param erosion_impact_steps{"erosion.impact_steps", "-", core::closed(0, 1e6)};
+inline constexpr core::Param erosion_re_velocity{"erosion.re_velocity", "spacing", core::closed(1, 5)};
+inline constexpr core::Param erosion_re_slope{"erosion.re_slope", "spacing", core::closed(1, 5)};
+inline constexpr core::Param erosion_re_expose{"erosion.re_expose", "spacing", core::closed(1, 5)};
+
+}  // namespace scour::coupling::key
