@@ -1,9 +1,8 @@
 #include "scour/fluid/operators.hpp"
 
 #include "scour/fluid/kernel.hpp"
+#include "gradient/registry.hpp"
 #include "pair_batch.hpp"
-
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -54,75 +53,8 @@ template <int D>
 void gradient(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<const double> phi,
               std::span<const std::uint8_t> use, std::span<const std::uint8_t> want, double re,
               double n0, double l0, Gradient form, std::span<Vec<D>> out, bool corrected) {
-  const double re2 = re * re;
-  const double coef = D / n0;
-  // p̂: the minimum of φ over each particle and its used neighbours inside r_e.
-  // Scratch kept per calling thread (no allocation once sized). The parallel loops below
-  // must use the caller's buffer, hence the raw pointer: inside an OpenMP team a
-  // thread_local name would resolve to each worker's own (empty) copy.
-  thread_local std::vector<double> scratch;
-  if (form != Gradient::Paper) scratch.resize(x.size());
-  double* const local_min = scratch.data();
-  if (form != Gradient::Paper) {
-#pragma omp parallel for schedule(static, kParticleChunk)
-    for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      double m = phi[i];
-      for (int j : nl.of(i)) {
-        // Without a branch on the distance: a pair out of reach offers m itself.
-        const double c = (use[j] != 0) & ((x[j] - x[i]).squaredNorm() < re2) ? phi[j] : m;
-        m = std::min(m, c);
-      }
-      local_min[i] = m;
-    }
-  }
-#pragma omp parallel for schedule(static, kParticleChunk)
-  for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    Vec<D> g = Vec<D>::Zero();
-    if (want[i]) {
-      const double base = form == Gradient::Paper ? phi[i] : local_min[i];
-      Eigen::Matrix<double, D, D> m = Eigen::Matrix<double, D, D>::Zero();
-      // In batches (pair_batch.hpp): the used neighbours in reach with r_ij and their
-      // differences, then r, w and dphi / r^2 w for the batch, then the sums in list order.
-      const auto row = nl.of(i);
-      const Vec<D> xi = x[i];
-      for (std::size_t b0 = 0; b0 < row.size(); b0 += batch::kSize) {
-        const std::size_t b1 = std::min(row.size(), b0 + batch::kSize);
-        Vec<D> rijs[batch::kSize];
-        double r2s[batch::kSize], dphis[batch::kSize], rs[batch::kSize], ws[batch::kSize], cs[batch::kSize];
-        int k = 0;
-        for (std::size_t t = b0; t < b1; ++t) {
-          const int j = row[t];
-          const Vec<D> rij = x[j] - xi;
-          const double r2 = rij.squaredNorm();
-          rijs[k] = rij;
-          r2s[k] = r2;
-          // Cmps: (p_i + p_j) - (p̂_i + p̂_j); Min: p_j - p̂_i; Paper: p_j - p_i.
-          dphis[k] = form == Gradient::Cmps ? (phi[i] + phi[j]) - (base + local_min[j]) : phi[j] - base;
-          k += (use[j] != 0) & (r2 < re2);
-        }
-        batch::weights(r2s, k, re, kMinDistanceRatio * l0, rs, ws);
-        for (int t = 0; t < k; ++t) cs[t] = dphis[t] / (rs[t] * rs[t]) * ws[t];
-        for (int t = 0; t < k; ++t) g += cs[t] * rijs[t];
-        if (corrected)
-          for (int t = 0; t < k; ++t) m += (ws[t] / (rs[t] * rs[t])) * (rijs[t] * rijs[t].transpose());
-      }
-      if (corrected) {
-        m /= n0;
-        // Smallest eigenvalue of the symmetric m (1/D on a full lattice).
-        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> eig(m, Eigen::EigenvaluesOnly);
-        if (eig.eigenvalues()[0] * D > kGcMinEigen) {
-          g = m.inverse() * (g / n0);
-        } else {
-          g *= coef;
-        }
-      } else {
-        g *= coef;
-      }
-    }
-    out[i] = g;
-  }
+  // One look-up per call; the variant's pair loop is compiled for it (gradient/).
+  gradients::find<D>(form)({x, nl, phi, use, want, re, n0, l0, out, corrected});
 }
 
 template <int D>
