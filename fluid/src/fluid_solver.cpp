@@ -28,15 +28,6 @@ std::array<double, 3> to3(const Vec<D>& x) {
 }
 }  // namespace
 
-const char* to_string(DtLimit l) {
-  switch (l) {
-    case DtLimit::Courant: return "courant";
-    case DtLimit::Viscous: return "viscous";
-    case DtLimit::Max: return "max";
-  }
-  return "?";
-}
-
 void FluidParams::validate() const {
   using core::require;
   require(key::particles_spacing, spacing);

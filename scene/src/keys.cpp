@@ -10,18 +10,6 @@
 
 namespace scour::scene {
 
-std::string_view to_string(KeyType t) {
-  switch (t) {
-    case KeyType::Number: return "number";
-    case KeyType::Integer: return "integer";
-    case KeyType::Boolean: return "boolean";
-    case KeyType::String: return "string";
-    case KeyType::Vector: return "vector";
-    case KeyType::VectorList: return "list of vectors";
-  }
-  return "?";
-}
-
 namespace {
 using K = KeyType;
 

@@ -78,7 +78,9 @@ struct StepReport {
 };
 
 enum class DtLimit { Courant, Viscous, Max };
-const char* to_string(DtLimit l);
+inline constexpr std::array kDtLimitNames{core::Named{DtLimit::Courant, "courant"},
+                                          core::Named{DtLimit::Viscous, "viscous"}, core::Named{DtLimit::Max, "max"}};
+inline const char* to_string(DtLimit l) { return core::name_of(kDtLimitNames, l).data(); }  // (literals: 0-terminated)
 
 template <int D>
 class FluidSolver {

@@ -6,7 +6,10 @@
 // structs' validate() check too; choices come from the enums' name tables
 // (core/names.hpp); the table's defaults are checked against the structs' by
 // tests/unit/test_scene_keys.cpp.
+#include "scour/core/names.hpp"
 #include "scour/core/param.hpp"
+
+#include <array>
 
 #include <limits>
 #include <span>
@@ -15,7 +18,11 @@
 namespace scour::scene {
 
 enum class KeyType { Number, Integer, Boolean, String, Vector, VectorList };
-std::string_view to_string(KeyType t);
+inline constexpr std::array kKeyTypeNames{
+    core::Named{KeyType::Number, "number"}, core::Named{KeyType::Integer, "integer"},
+    core::Named{KeyType::Boolean, "boolean"}, core::Named{KeyType::String, "string"},
+    core::Named{KeyType::Vector, "vector"}, core::Named{KeyType::VectorList, "list of vectors"}};
+inline std::string_view to_string(KeyType t) { return core::name_of(kKeyTypeNames, t); }
 
 struct KeySpec {
   std::string_view key;            // dotted path; "water[]." marks an array of tables
