@@ -1,5 +1,7 @@
 #include "scour/coupling/boundaries.hpp"
 
+#include "scour/coupling/keys.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -11,14 +13,12 @@ using fluid::Kind;
 namespace flag = fluid::flag;
 
 void InflowSpec::validate(double spacing) const {
-  auto fail = [](const std::string& key, const std::string& what) {
-    throw std::invalid_argument("inflow." + key + ": " + what);
-  };
-  if (!(depth >= 0.5 * spacing)) fail("depth", "expected at least half a spacing (one particle row)");
-  if (discharge > 0 && velocity != 0) fail("velocity", "give either velocity or discharge, not both");
-  if (!(discharge > 0) && !(velocity > 0)) fail("velocity", "expected velocity > 0 or discharge > 0");
-  if (!(buffer >= 1)) fail("buffer", "expected at least one spacing");
-  if (!(end > start)) fail("end", "expected end > start");
+  using core::require;
+  require(depth >= 0.5 * spacing, "inflow[].depth", depth, "at least half a spacing (one particle row)");
+  require(!(discharge > 0 && velocity != 0), "inflow[].velocity", velocity, "0 with a discharge (either, not both)");
+  require(discharge > 0 || velocity > 0, "inflow[].velocity", velocity, "> 0, or a discharge > 0");
+  require(key::inflow_buffer, buffer);
+  require(end > start, "inflow[].end", end, "> start");
 }
 
 Inflow::Inflow(const InflowSpec& s, double spacing) : s_(s), l0_(spacing) {
@@ -92,10 +92,10 @@ double table_value(std::span<const fluid::Vec<2>> table, double t) {
 }
 
 void OutflowSpec::validate() const {
-  if (level.empty()) throw std::invalid_argument("outflow.level: expected at least one [time, level] row");
+  core::require(!level.empty(), "outflow[].level", 0, "at least one [time, level] row");
   for (std::size_t k = 1; k < level.size(); ++k)
-    if (!(level[k][0] > level[k - 1][0]))
-      throw std::invalid_argument("outflow.level: expected strictly increasing times (row " + std::to_string(k) + ")");
+    core::require(level[k][0] > level[k - 1][0], "outflow[].level", level[k][0],
+                  "strictly increasing times (row " + std::to_string(k + 1) + ")");
 }
 
 std::size_t mark_outflow(const OutflowSpec& s, const fluid::Particles<2>& p, double t, std::span<std::uint8_t> keep) {

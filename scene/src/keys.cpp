@@ -96,7 +96,7 @@ constexpr std::array kKeys{
   KeySpec{"inflow[].depth", K::Number, "m", "", core::above(0), "", "Water depth at the inlet, rounded to whole particle rows (at least one)."},
   KeySpec{"inflow[].velocity", K::Number, "m/s", "auto", core::above(0), "", "Inflow velocity (towards +x). Give either velocity or discharge."},
   KeySpec{"inflow[].discharge", K::Number, "m2/s", "auto", core::above(0), "", "Unit discharge q; the velocity is q / (rows spacing), so the generated particles carry exactly q."},
-  KeySpec{"inflow[].buffer", K::Number, "spacing", "4.0", core::closed(1, 20), "", "Length of the zone downstream of the inlet where the water moves with the prescribed velocity (a piston zone)."},
+  owned(coupling::key::inflow_buffer, K::Number, "4.0", "Length of the zone downstream of the inlet where the water moves with the prescribed velocity (a piston zone)."),
   KeySpec{"inflow[].start", K::Number, "s", "0.0", core::at_least(0), "", "Time at which generation starts."},
   KeySpec{"inflow[].end", K::Number, "s", "auto", core::above(0), "", "Time at which generation stops; default never."},
   KeySpec{"outflow[].x", K::Number, "m", "", {}, "", "2D: seaward boundary; moving particles beyond it (x > outflow.x) and above the prescribed level are removed (series columns n_outflow, n_removed)."},

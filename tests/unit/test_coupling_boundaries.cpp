@@ -137,7 +137,7 @@ TEST(coupling_boundaries, bad_inflow_names_the_key) {
         try {
           Inflow(s, 0.01);
         } catch (const std::invalid_argument& e) {
-          EXPECT_NE(std::string(e.what()).find("inflow.velocity"), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find("inflow[].velocity"), std::string::npos) << e.what();
           throw;
         }
       },

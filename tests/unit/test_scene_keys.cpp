@@ -42,6 +42,9 @@ struct Structs {
     dry.boxes = {box};
     dry.pour = pour;
     dry.validate();
+    inflow.velocity = 1.0;
+    inflow.depth = 0.1;
+    inflow.validate(0.01);
   }
 };
 
@@ -92,7 +95,7 @@ const std::vector<Field>& fields() {
     field("stability.max_failed_solves", [](Structs& s) -> auto& { return s.c.fluid.max_failed_solves; }),
     field("walls.layers", [](Structs& s) -> auto& { return s.tank.layers; }, false),
     field("wall[].fluid_side", [](Structs& s) -> auto& { return s.wall.fluid_left; }, false),
-    field("inflow[].buffer", [](Structs& s) -> auto& { return s.inflow.buffer; }, false),
+    field("inflow[].buffer", [](Structs& s) -> auto& { return s.inflow.buffer; }),
     field("inflow[].start", [](Structs& s) -> auto& { return s.inflow.start; }, false),
     field("sediment.mode", [](Structs& s) -> auto& { return s.c.sediment_mode; }, false),
     field("sediment.resettle", [](Structs& s) -> auto& { return s.c.grains.resettle; }, false),

@@ -1,6 +1,7 @@
 #pragma once
-// The case keys of ErosionParams and GrainParams (erosion.hpp, grain_phase.hpp); sediment.density
-// (both GrainParams::density and FluidParams::sediment_density) is fluid::key::sediment_density.
+// The case keys of ErosionParams, GrainParams and InflowSpec (erosion.hpp, grain_phase.hpp,
+// boundaries.hpp). sediment.density (GrainParams::density and FluidParams::sediment_density
+// alike) is fluid::key::sediment_density.
 // Each is a core::Param: the dotted case key, its unit and its range. The params structs'
 // validate() check against these, and scene's key table (scene/src/keys.cpp) states them
 // from here, so the reader, `scour keys` and validate() read one range.
@@ -20,5 +21,6 @@ inline constexpr core::Param erosion_impact_steps{"erosion.impact_steps", "-", c
 inline constexpr core::Param erosion_re_velocity{"erosion.re_velocity", "spacing", core::closed(1, 5)};
 inline constexpr core::Param erosion_re_slope{"erosion.re_slope", "spacing", core::closed(1, 5)};
 inline constexpr core::Param erosion_re_expose{"erosion.re_expose", "spacing", core::closed(1, 5)};
+inline constexpr core::Param inflow_buffer{"inflow[].buffer", "spacing", core::closed(1, 20)};
 
 }  // namespace scour::coupling::key
