@@ -17,6 +17,17 @@ using detail::kParallelMin;
 
 template <int D>
 void DemSolver<D>::evaluate_pair(Pair& p, double hist_dt) {
+  with_normal_law(cp_.normal, [&](auto law) { evaluate_pair_with<decltype(law)>(p, hist_dt); });
+}
+
+template <int D>
+void DemSolver<D>::evaluate_wall_pair(WallPair& q, double hist_dt) {
+  with_normal_law(cp_.normal, [&](auto law) { evaluate_wall_pair_with<decltype(law)>(q, hist_dt); });
+}
+
+template <int D>
+template <class Normal>
+void DemSolver<D>::evaluate_pair_with(Pair& p, double hist_dt) {
   const V d = g_.position[p.i] - g_.position[p.j];
   const double ri = 0.5 * g_.diameter[p.i], rj = 0.5 * g_.diameter[p.j];
   const double sum = ri + rj;
@@ -48,7 +59,7 @@ void DemSolver<D>::evaluate_pair(Pair& p, double hist_dt) {
     k.v_rel = vp_[p.i] - vp_[p.j] - spin_cross<D>(W(k.arm_i * wi + k.arm_j * wj), k.n);
     k.w_rel = wi - wj;
   }
-  const ContactForce<D> cf = contact_force<D>(cp_, p.c, k, hist_dt, p.h);
+  const ContactForce<D> cf = contact_force<D, Normal>(cp_, p.c, k, hist_dt, p.h);
   p.touching = 1;
   p.f = cf.force_i;
   p.ti = cf.torque_i;
@@ -56,7 +67,8 @@ void DemSolver<D>::evaluate_pair(Pair& p, double hist_dt) {
 }
 
 template <int D>
-void DemSolver<D>::evaluate_wall_pair(WallPair& q, double hist_dt) {
+template <class Normal>
+void DemSolver<D>::evaluate_wall_pair_with(WallPair& q, double hist_dt) {
   const Wall<D>& wall = walls_[q.w];
   const double r = 0.5 * g_.diameter[q.i];
   ContactKinematics<D> k;
@@ -77,7 +89,7 @@ void DemSolver<D>::evaluate_wall_pair(WallPair& q, double hist_dt) {
   k.w_inc = w;
   k.v_rel = vp_[q.i] - spin_cross<D>(W(k.arm_i * wp_[q.i]), k.n);
   k.w_rel = wp_[q.i];
-  const ContactForce<D> cf = contact_force<D>(cp_, q.c, k, hist_dt, q.h);
+  const ContactForce<D> cf = contact_force<D, Normal>(cp_, q.c, k, hist_dt, q.h);
   q.touching = 1;
   q.f = cf.force_i;
   q.t = cf.torque_i;
@@ -112,8 +124,13 @@ void DemSolver<D>::gather(int i, const V& gravity, const ExternalLoad<D>& load) 
 }
 
 template <int D>
-void DemSolver<D>::compute_forces(const V& gravity, const ExternalLoad<D>& load,
-                                  double hist_dt) {
+void DemSolver<D>::compute_forces(const V& gravity, const ExternalLoad<D>& load, double hist_dt) {
+  with_normal_law(cp_.normal, [&](auto law) { compute_forces_with<decltype(law)>(gravity, load, hist_dt); });
+}
+
+template <int D>
+template <class Normal>
+void DemSolver<D>::compute_forces_with(const V& gravity, const ExternalLoad<D>& load, double hist_dt) {
   const long np = static_cast<long>(active_pairs_.size());
   const long nw = static_cast<long>(active_wall_pairs_.size());
   const long ng = static_cast<long>(active_grains_.size());
@@ -122,9 +139,9 @@ void DemSolver<D>::compute_forces(const V& gravity, const ExternalLoad<D>& load,
 #pragma omp parallel if (np + ng > kParallelMin)
   {
 #pragma omp for schedule(static)
-    for (long k = 0; k < np; ++k) evaluate_pair(pairs_[active_pairs_[k]], hist_dt);
+    for (long k = 0; k < np; ++k) evaluate_pair_with<Normal>(pairs_[active_pairs_[k]], hist_dt);
 #pragma omp for schedule(static)
-    for (long k = 0; k < nw; ++k) evaluate_wall_pair(wall_pairs_[active_wall_pairs_[k]], hist_dt);
+    for (long k = 0; k < nw; ++k) evaluate_wall_pair_with<Normal>(wall_pairs_[active_wall_pairs_[k]], hist_dt);
 #pragma omp for schedule(static)
     for (long k = 0; k < ng; ++k) gather(active_grains_[k], gravity, load);
   }

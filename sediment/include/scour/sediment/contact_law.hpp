@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cmath>
+#include <stdexcept>
 
 #include "scour/sediment/contact_params.hpp"
 #include "scour/sediment/vector.hpp"
@@ -161,14 +162,26 @@ struct RollingEpsd {
 
 // ---- the composed contact -------------------------------------------------------
 
-template <int D>
+// The normal laws by ContactParams::normal (kNormalLawNames names them): calls f with the
+// law's type once, so that the caller's contact loop is compiled for that law (no branch on
+// it per contact). A new law: its type above, its value in NormalLaw and kNormalLawNames,
+// and its line here.
+template <class F>
+decltype(auto) with_normal_law(NormalLaw law, F&& f) {
+  switch (law) {
+    case NormalLaw::linear: return f(LinearSpringDashpot{});
+    case NormalLaw::hertz: return f(HertzTsuji{});
+  }
+  throw std::logic_error("no normal contact law registered for this NormalLaw value");
+}
+
+// One contact with the normal law Normal (p.normal is not read).
+template <int D, class Normal>
 inline ContactForce<D> contact_force(const ContactParams& p, const PairConstants& c,
                                      const ContactKinematics<D>& k, double dt,
                                      ContactHistory<D>& h) {
   const double vn = k.v_rel.dot(k.n);
-  const NormalResult nr = p.normal == NormalLaw::linear
-                              ? LinearSpringDashpot::force(c, k.overlap, vn)
-                              : HertzTsuji::force(c, k.overlap, vn);
+  const NormalResult nr = Normal::force(c, k.overlap, vn);
   ContactForce<D> out;
   out.normal = nr.force;
   const Vec<D> ut = k.v_rel - vn * k.n;
@@ -187,6 +200,14 @@ inline ContactForce<D> contact_force(const ContactParams& p, const PairConstants
     out.torque_j -= mr;
   }
   return out;
+}
+
+// One contact with the normal law p.normal.
+template <int D>
+inline ContactForce<D> contact_force(const ContactParams& p, const PairConstants& c,
+                                     const ContactKinematics<D>& k, double dt,
+                                     ContactHistory<D>& h) {
+  return with_normal_law(p.normal, [&](auto law) { return contact_force<D, decltype(law)>(p, c, k, dt, h); });
 }
 
 }  // namespace scour::sediment

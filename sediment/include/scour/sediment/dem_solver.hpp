@@ -160,9 +160,17 @@ class DemSolver {
   void histories(std::vector<Carried>& out) const;
   void rebuild_active_full();
   void rebuild_active_filtered();
+  // The contact forces with the normal law cp_.normal; the *_with forms are compiled per law
+  // (with_normal_law in contact_law.hpp picks one per call of compute_forces).
   void compute_forces(const V& gravity, const ExternalLoad<D>& load, double hist_dt);
   void evaluate_pair(Pair& p, double hist_dt);
   void evaluate_wall_pair(WallPair& q, double hist_dt);
+  template <class Normal>
+  void compute_forces_with(const V& gravity, const ExternalLoad<D>& load, double hist_dt);
+  template <class Normal>
+  void evaluate_pair_with(Pair& p, double hist_dt);
+  template <class Normal>
+  void evaluate_wall_pair_with(WallPair& q, double hist_dt);
   void gather(int i, const V& gravity, const ExternalLoad<D>& load);
   void wake_checks(const V& gravity, const ExternalLoad<D>& load);
   void sleep_checks(const ExternalLoad<D>& load);
