@@ -178,7 +178,7 @@ TEST(scene_keys, every_field_names_a_key_of_the_table) {
 }
 
 TEST(scene_keys, struct_defaults_are_the_table_defaults) {
-  // Names: the member's enum value is the table default's through the reader's conversion.
+  // Keys whose values are names (enums, flags by word): compared below, through a case.
   const std::set<std::string_view> named{"fluid.store_order", "solver.type", "wall[].fluid_side", "sediment.mode",
                                          "erosion.shear_speed", "erosion.impact_difference", "erosion.release_velocity"};
   for (const auto& f : fields()) {
