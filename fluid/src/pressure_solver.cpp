@@ -3,6 +3,7 @@
 #include "amg_cg.hpp"
 #include "cg_common.hpp"
 #include "ssor_cg.hpp"
+#include "scour/fluid/keys.hpp"
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/IterativeLinearSolvers>
@@ -244,36 +245,14 @@ class AutoSolver final : public PressureSolver {
 
 }  // namespace
 
-namespace {
-struct NamedType {
-  SolverType type;
-  std::string_view name;
-};
-constexpr NamedType kSolverNames[] = {{SolverType::CgIncompleteCholesky, "cg-ic"}, {SolverType::CgJacobi, "cg-jacobi"},
-                                      {SolverType::Cholmod, "cholmod"},           {SolverType::CgAmg, "cg-amg"},
-                                      {SolverType::CgSsor, "cg-ssor"},            {SolverType::Auto, "auto"}};
-}  // namespace
-
-std::string_view solver_type_name(SolverType t) {
-  for (const auto& n : kSolverNames)
-    if (n.type == t) return n.name;
-  return "unknown";
-}
-
-std::optional<SolverType> solver_type_from_name(std::string_view name) {
-  for (const auto& n : kSolverNames)
-    if (n.name == name) return n.type;
-  return std::nullopt;
-}
-
 SsorDiagonal resolved_ssor_diagonal(SsorDiagonal d, int dimension) {
   if (d != SsorDiagonal::Default) return d;
   return dimension == 3 ? SsorDiagonal::Omega : SsorDiagonal::Modified;
 }
 
 std::unique_ptr<PressureSolver> make_pressure_solver(const SolverParams& p) {
-  if (!(p.tolerance > 0 && p.tolerance < 1)) throw std::invalid_argument("solver tolerance must lie in (0, 1)");
-  if (p.max_iterations < 1) throw std::invalid_argument("solver max_iterations must be >= 1");
+  core::require(key::solver_tolerance, p.tolerance);
+  core::require(key::solver_max_iterations, p.max_iterations);
   switch (p.type) {
     case SolverType::CgIncompleteCholesky:
       return std::make_unique<CgSolver<Eigen::IncompleteCholesky<double, Eigen::Lower>>>(p, "cg-ic");

@@ -8,8 +8,10 @@
 #include "scour/coupling/erosion.hpp"
 #include "scour/coupling/grain_phase.hpp"
 #include "scour/coupling/probes.hpp"
+#include "scour/core/names.hpp"
 #include "scour/fluid/fluid_solver.hpp"
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <span>
@@ -21,6 +23,8 @@ namespace scour::coupling {
 // particle that never rejoins the bed (the paper); dem = a DEM grain carried by the flow
 // that may settle and rejoin the bed (docs/coupling.md). 2D only.
 enum class SedimentMode { Pickup, Dem };
+inline constexpr std::array kSedimentModeNames{core::Named{SedimentMode::Pickup, "pickup"},
+                                              core::Named{SedimentMode::Dem, "dem"}};  // sediment.mode
 
 struct SimulationConfig {
   fluid::FluidParams fluid;

@@ -2,6 +2,8 @@
 // The semi-implicit MPS step (Koshizuka & Oka 1996; PAPER.md §2):
 //   explicit viscosity + gravity -> predicted positions -> collision -> PND n*
 //   -> free surface -> pressure Poisson equation -> pressure-gradient correction.
+#include "scour/core/constants.hpp"
+#include "scour/core/names.hpp"
 #include "scour/fluid/neighbour_grid.hpp"
 #include "scour/fluid/kernel.hpp"
 #include "scour/fluid/ppe.hpp"
@@ -17,13 +19,15 @@ namespace scour::fluid {
 
 // How the particle store is sorted every few steps (FluidSolver::store_order).
 enum class StoreOrder { Slices, Cells };
+inline constexpr std::array kStoreOrderNames{core::Named{StoreOrder::Slices, "slices"},
+                                            core::Named{StoreOrder::Cells, "cells"}};  // fluid.store_order
 
 struct FluidParams {
   double spacing = 0.01;           // l0 (m)
   double density = 1000.0;         // water (kg/m³)
   double sediment_density = 2650;  // kind Sediment in the momentum equation (kg/m³)
   double viscosity = 1.0e-6;       // kinematic (m²/s)
-  std::array<double, 3> gravity{0.0, -9.81, 0.0};
+  std::array<double, 3> gravity{0.0, -core::kGravity, 0.0};
   double re_pnd = 2.1;             // × l0: PND, gradient, source (eqs. 2, 5)
   double re_lap = 3.1;             // × l0: Laplacian (eq. 3) and PPE matrix
   double surface_beta = 0.97;      // free surface: n* < β n0
@@ -74,7 +78,9 @@ struct StepReport {
 };
 
 enum class DtLimit { Courant, Viscous, Max };
-const char* to_string(DtLimit l);
+inline constexpr std::array kDtLimitNames{core::Named{DtLimit::Courant, "courant"},
+                                          core::Named{DtLimit::Viscous, "viscous"}, core::Named{DtLimit::Max, "max"}};
+inline const char* to_string(DtLimit l) { return core::name_of(kDtLimitNames, l).data(); }  // (literals: 0-terminated)
 
 template <int D>
 class FluidSolver {
