@@ -4,6 +4,8 @@
 #include "scour/fluid/operators.hpp"
 #include "scour/fluid/scoped_timer.hpp"
 
+#include "sources/registry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -226,8 +228,7 @@ void FluidSolver<D>::explicit_forces(Particles<D>& p, double dt) {
   work_.resize(n);
   if (params_.viscosity > 0) {
     laplacian<D>(p.position, grid_.list(), p.velocity, moving_, params_.re_lap * l0, ref_lap_.n0,
-                 ref_lap_.lambda, l0, work_, params_.scheme.laplacian == Laplacian::HigherOrder,
-                 ref_lap_.sum_r2w_hl);
+                 ref_lap_.lambda, l0, work_, params_.scheme.laplacian, ref_lap_.sum_r2w_hl);
   } else {
     std::fill(work_.begin(), work_.end(), Vec<D>::Zero());
   }
@@ -593,44 +594,8 @@ void FluidSolver<D>::predicted_density(Particles<D>& p, StepReport& rep) {
   mark_pore_water(p);
   for (std::size_t i = 0; i < n; ++i)
     if (pore_[i]) pnd_source_[i] = ref_pnd_.n0, ++rep.pore_water;
-}
-
-// A row without a source of its own: a driven particle (grain), or pore water (dem mode).
-template <int D>
-bool FluidSolver<D>::sourceless(const Particles<D>& p, std::size_t i) const {
-  return (p.flags[i] & flag::driven) || (source_pnd_ && pore_[i]);
-}
-
-// HS (Khayyer & Gotoh 2009): A p = (ρ/(n0 Δt)) Dn*/Dt; ECS (Khayyer & Gotoh 2011) adds
-// α1 (ρ/(n0 Δt)) Dn/Dt + α2 (ρ/Δt²)(n - n0)/n0 with α1 = |(n - n0)/n0|, α2 = |Δt (Dn/Dt)/n0|.
-// n and Dn/Dt of the ECS terms are evaluated at the predicted state (n*, u*) like HS. The
-// source goes to extra_ (the PND term of assemble_ppe is then switched off).
-template <int D>
-void FluidSolver<D>::hs_ecs_source(const Particles<D>& p, double dt) {
-  const std::size_t n = p.size();
-  const double l0 = params_.spacing;
-  rate_.resize(n);
-  extra_.resize(n);
-  pnd_rate<D>(p.position, list_within(params_.re_pnd * l0), p.velocity, has_p_, params_.re_pnd * l0, l0, rate_);
-  const double n0 = ref_pnd_.n0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double err = (p.pnd[i] - n0) / n0;
-    const double a1 = std::abs(err), a2 = std::abs(dt * rate_[i] / n0);
-    extra_[i] = density_[i] / (n0 * dt) * (1.0 + a1) * rate_[i] + a2 * density_[i] / (dt * dt) * err;
-    if (sourceless(p, i)) extra_[i] = 0.0;
-  }
-}
-
-// The velocity divergence of the mixed source (Tanaka & Masunaga 2010), into div_.
-template <int D>
-void FluidSolver<D>::mixed_divergence(const Particles<D>& p) {
-  const std::size_t n = p.size();
-  const double l0 = params_.spacing;
-  div_.resize(n);
-  divergence<D>(p.position, list_within(params_.re_pnd * l0), p.velocity, has_p_, params_.re_pnd * l0, ref_pnd_.n0, l0, div_);
-  if (source_pnd_)
-    for (std::size_t i = 0; i < n; ++i)
-      if (sourceless(p, i)) div_[i] = 0.0;
+  sourceless_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) sourceless_[i] = (p.flags[i] & flag::driven) || pore_[i];
 }
 
 template <int D>
@@ -645,18 +610,14 @@ void FluidSolver<D>::assemble_pressure(const Particles<D>& p, double dt) {
   in.l0 = l0;
   in.relaxation = params_.scheme.source_relaxation;
   in.compressibility = params_.scheme.compressibility;
-  in.higher_order = params_.scheme.laplacian == Laplacian::HigherOrder;
+  in.laplacian = params_.scheme.laplacian;
   in.sum_r2w_hl = ref_lap_.sum_r2w_hl;
-  if (params_.scheme.source == Source::HsEcs) {
-    hs_ecs_source(p, dt);
-    in.relaxation = 0.0;
-    in.extra_source = extra_;
-  }
+  // The source variant (sources/registry.hpp) adds its terms: a divergence, or its own source.
   std::span<const double> div;
-  if (params_.scheme.source == Source::Mixed) {
-    mixed_divergence(p);
-    div = div_;
-  }
+  const sources::Args<D> args{p.position, p.velocity, list_within(params_.re_pnd * l0), p.pnd, density_, has_p_,
+                              source_pnd_ ? std::span<const std::uint8_t>(sourceless_) : std::span<const std::uint8_t>(),
+                              params_.re_pnd * l0, ref_pnd_.n0, l0, dt};
+  sources::find<D>(params_.scheme.source)(args, source_terms_, in, div);
   assemble_ppe<D>(p.position, grid_.list(), unknown_, dirichlet_, density_,
                   source_pnd_ ? std::span<const double>(pnd_source_) : std::span<const double>(p.pnd), div, in, ppe_);
   ppe_.x.resize(static_cast<Eigen::Index>(ppe_.particle_of.size()));

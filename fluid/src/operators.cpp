@@ -2,6 +2,7 @@
 
 #include "scour/fluid/kernel.hpp"
 #include "gradient/registry.hpp"
+#include "scour/fluid/laplacian_models.hpp"
 #include "pair_batch.hpp"
 
 #include <algorithm>
@@ -84,8 +85,10 @@ void divergence(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<co
 template <int D>
 void laplacian(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<const Vec<D>> u,
                std::span<const std::uint8_t> want, double re, double n0, double lambda, double l0,
-               std::span<Vec<D>> out, bool higher_order, double sum_r2w_hl) {
-  const double coef = higher_order ? 2.0 * D / sum_r2w_hl : 2.0 * D / (lambda * n0);
+               std::span<Vec<D>> out, Laplacian form, double sum_r2w_hl) {
+  const LaplacianModel& model = laplacian_model(form);
+  const bool higher_order = model.hl_kernel;
+  const double coef = model.coefficient(D, lambda, n0, sum_r2w_hl);
 #pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
@@ -200,7 +203,7 @@ void shifting_displacement(std::span<const Vec<D>> x, const NeighbourList& nl,
                               double, double, std::span<double>);                                 \
   template void laplacian<D>(std::span<const Vec<D>>, const NeighbourList&,                       \
                              std::span<const Vec<D>>, std::span<const std::uint8_t>, double,      \
-                             double, double, double, std::span<Vec<D>>, bool, double);            \
+                             double, double, double, std::span<Vec<D>>, Laplacian, double);       \
   template void pnd_rate<D>(std::span<const Vec<D>>, const NeighbourList&,                        \
                             std::span<const Vec<D>>, std::span<const std::uint8_t>, double,       \
                             double, std::span<double>);                                           \

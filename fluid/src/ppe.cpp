@@ -1,5 +1,7 @@
 #include "scour/fluid/ppe.hpp"
 
+#include "scour/fluid/laplacian_models.hpp"
+
 #include "scour/fluid/kernel.hpp"
 #include "pair_batch.hpp"
 
@@ -71,7 +73,8 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
   int* const inner_s = sys.inner_scratch_.data();
   double* const val_s = sys.val_scratch_.data();
 
-  const double coef = in.higher_order ? 2.0 * D / in.sum_r2w_hl : 2.0 * D / (in.lambda * in.n0_lap);
+  const LaplacianModel& model = laplacian_model(in.laplacian);
+  const double coef = model.coefficient(D, in.lambda, in.n0_lap, in.sum_r2w_hl);
 #pragma omp parallel for schedule(static, kParticleChunk)
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(sys.particle_of[static_cast<std::size_t>(k)]);
@@ -87,7 +90,7 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
     // compiler reload and store them on every entry.
     const int* const unknown_of = sys.unknown_of.data();
     bool anchored = false;
-    batch::in_reach<D>(nl.of(i), x, x[i], in.re, kMinDistanceRatio * in.l0, in.higher_order, keep,
+    batch::in_reach<D>(nl.of(i), x, x[i], in.re, kMinDistanceRatio * in.l0, model.hl_kernel, keep,
                        [&](const int* js, const double*, const double* ws, int m) {
                          double d = diag;
                          int pos = w, at = diag_at;

@@ -96,7 +96,7 @@ TEST(fluid_schemes, hl_laplacian_of_quadratic_is_exact_on_lattice) {
   std::vector<Vec<2>> u(x.size()), out(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) u[i] = Vec<2>(x[i].squaredNorm(), 2 * x[i].x() * x[i].x());
   std::vector<std::uint8_t> all(x.size(), 1);
-  laplacian<2>(x, nl, u, all, re, ref.n0, ref.lambda, l0, out, true, ref.sum_r2w_hl);
+  laplacian<2>(x, nl, u, all, re, ref.n0, ref.lambda, l0, out, Laplacian::HigherOrder, ref.sum_r2w_hl);
   const std::size_t c = centre_index(6);
   EXPECT_NEAR(out[c].x(), 4.0, 1e-9);  // ∇²(x² + y²) = 4
   EXPECT_NEAR(out[c].y(), 4.0, 1e-9);  // ∇²(2x²) = 4

@@ -3,7 +3,7 @@
 // a variant is a type with the pair difference Δφ_ij and whether it needs φ̂ (the minimum of
 // φ over i and its used neighbours). The difference is a compile-time choice, so the inner
 // loop has no branch on the variant; a variant is one file in this folder and one line in
-// gradient_registry.cpp.
+// registry.hpp.
 #include "scour/fluid/operators.hpp"
 
 #include "../pair_batch.hpp"

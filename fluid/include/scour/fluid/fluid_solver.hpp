@@ -136,9 +136,6 @@ class FluidSolver {
   void check_state(const Particles<D>& p, double time) const;
   // ---- parts of the phases --------------------------------------------------------------
   void detect_surface(const Particles<D>& p);
-  void hs_ecs_source(const Particles<D>& p, double dt);
-  void mixed_divergence(const Particles<D>& p);
-  bool sourceless(const Particles<D>& p, std::size_t i) const;
   void build_grid(const Particles<D>& p, bool skip_inactive);
   // Whether the list of the last build still holds every pair within r_e at the current
   // positions (list_still_valid in fluid_solver.cpp says when).
@@ -180,7 +177,9 @@ class FluidSolver {
   std::vector<Kind> kind_list_;
   std::vector<std::uint8_t> flags_list_;
   std::vector<Vec<D>> work_, shift_;
-  std::vector<double> density_, div_, rate_, extra_, pnd_source_;
+  std::vector<double> density_, pnd_source_;
+  SourceTerms source_terms_;           // the PPE source variant's buffers
+  std::vector<std::uint8_t> sourceless_;  // dem mode: grains and pore water, rows without a source
   std::vector<std::uint8_t> pore_;  // dem mode: water in the pores of a grain deposit (mark_pore_water)
   std::vector<int> count_;
   std::vector<std::uint8_t> moving_, has_p_, unknown_, dirichlet_, no_row_, near_surface_;

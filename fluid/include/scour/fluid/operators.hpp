@@ -48,11 +48,12 @@ void pnd_rate(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<cons
 
 // eq. (3) on a vector field: <∇²u>_i = (2D/(λ n0)) Σ_j (u_j - u_i) w(|r_ij|), for i with
 // want[i] != 0, over every neighbour j (fixed particles carry their own u, usually 0).
-// higher_order: the HL kernel (hl_weight) with coefficient 2D / sum_r2w_hl instead.
+// `form`: the Laplacian model (laplacian_models.hpp; HigherOrder: the HL kernel with its
+// coefficient 2D / sum_r2w_hl).
 template <int D>
 void laplacian(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<const Vec<D>> u,
                std::span<const std::uint8_t> want, double re, double n0, double lambda, double l0,
-               std::span<Vec<D>> out, bool higher_order = false, double sum_r2w_hl = 0);
+               std::span<Vec<D>> out, Laplacian form = Laplacian::Standard, double sum_r2w_hl = 0);
 
 // eq. (3) on a scalar field, over neighbours j with use[j] != 0.
 template <int D>

@@ -7,6 +7,7 @@
 // sealed by walls) are made definite by pinning one particle to p = 0: eq. (2) uses only
 // pressure differences, so the pin shifts that cluster's pressure without changing forces.
 #include "scour/fluid/neighbour_grid.hpp"
+#include "scour/fluid/scheme.hpp"
 
 #include <Eigen/Sparse>
 
@@ -45,11 +46,17 @@ struct PpeInput {
   double l0 = 0;
   double relaxation = 1.0;      // γ of the source term
   double compressibility = 0;   // α (1/Pa)
-  bool higher_order = false;    // HL Laplacian (hl_weight) instead of eq. (3)
+  Laplacian laplacian = Laplacian::Standard;  // the matrix's Laplacian model (laplacian_models.hpp)
   double sum_r2w_hl = 0;        // lattice normalisation of HL at re (LatticeReference)
   // Optional per-particle terms added to the right-hand side A p = b (Pa/m², already scaled),
   // e.g. the HS + ECS source; empty: none.
   std::span<const double> extra_source;
+};
+
+// The per-particle buffers of the PPE source variants (fluid/src/sources/): Dn*/Dt, a source
+// of their own, ∇·u*. Resized, never shrunk.
+struct SourceTerms {
+  std::vector<double> rate, extra, divergence;
 };
 
 // unknown[i] != 0: particle i carries a pressure unknown. dirichlet[i] != 0: its pressure is
