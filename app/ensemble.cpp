@@ -324,6 +324,7 @@ int run_ensemble(const EnsembleOptions& opt) {
     m.start_fraction = reached(run);
     m.pid = spawn(args, log);
     m.state = State::Running;
+    write_members(dir, members);
   };
   auto finish = [&](Member& m, int status) {
     m.pid = -1;
