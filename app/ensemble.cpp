@@ -63,7 +63,6 @@ struct Member {
   double wall_seconds = 0;
   std::string message;
   pid_t pid = -1;
-  double start_fraction = 0;  // of its run done when this invocation started it
 };
 
 // The ensemble's own settings (DIR/ensemble.cfg: "key = value" lines).
@@ -222,7 +221,7 @@ void reduce(const fs::path& dir, const scene::Case& c, const Settings& st, const
     o.set("seed", m.seed).set("state", state_name(m.state)).set("exit_code", m.exit_code).set("wall_seconds", m.wall_seconds);
     if (!m.message.empty() && m.state != State::Completed) o.set("message", m.message);
     if (m.state == State::Completed) {
-      const io::Table t = io::read_table(dir / "members" / m.name / "series.csv");
+      const io::Table& t = series[static_cast<std::size_t>(std::find(names.begin(), names.end(), m.name) - names.begin())];
       io::JsonObject fin;
       if (!t.rows.empty())
         for (std::size_t k = 0; k < t.columns.size(); ++k) fin.set(t.columns[k], t.rows.back()[k]);
@@ -321,7 +320,6 @@ int run_ensemble(const EnsembleOptions& opt) {
                                "case.seed=" + std::to_string(m.seed), "--set", std::string("particles.jitter=") + jitter});
     }
     args.insert(args.end(), {"--quiet", "--threads", std::to_string(threads)});
-    m.start_fraction = reached(run);
     m.pid = spawn(args, log);
     m.state = State::Running;
     write_members(dir, members);

@@ -196,16 +196,8 @@ SimulationState<D> Simulation<D>::state() const {
 
 template <int D>
 void Simulation<D>::set_state(SimulationState<D> s) {
-  // Element-wise copies keep the store's reserved capacity (inflows).
-  auto& q = s.particles;
-  p_.position.assign(q.position.begin(), q.position.end());
-  p_.velocity.assign(q.velocity.begin(), q.velocity.end());
-  p_.pressure.assign(q.pressure.begin(), q.pressure.end());
-  p_.pnd.assign(q.pnd.begin(), q.pnd.end());
-  p_.kind.assign(q.kind.begin(), q.kind.end());
-  p_.flags.assign(q.flags.begin(), q.flags.end());
-  p_.id.assign(q.id.begin(), q.id.end());
-  p_.next_id = q.next_id;
+  // A copy (not a move) into the store keeps its reserved capacity (inflows).
+  p_ = s.particles;
   time_ = s.time;
   steps_ = s.steps;
   last_limit_ = s.last_limit;

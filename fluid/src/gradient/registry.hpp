@@ -13,10 +13,7 @@
 namespace scour::fluid::gradients {
 
 template <int D>
-struct Variant {
-  Gradient form;
-  Function<D> function;
-};
+using Variant = core::Registered<Gradient, Function<D>>;
 
 template <int D>
 inline constexpr std::array kRegistry{
@@ -27,8 +24,7 @@ inline constexpr std::array kRegistry{
 
 template <int D>
 Function<D> find(Gradient form) {
-  for (const auto& v : kRegistry<D>)
-    if (v.form == form) return v.function;
+  if (const Function<D> f = core::find_registered(kRegistry<D>, form)) return f;
   throw std::logic_error("no gradient variant registered for fluid.gradient = " +
                          std::string(core::name_of(kGradientNames, form)));
 }

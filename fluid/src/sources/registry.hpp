@@ -13,10 +13,7 @@
 namespace scour::fluid::sources {
 
 template <int D>
-struct Variant {
-  Source source;
-  Function<D> function;
-};
+using Variant = core::Registered<Source, Function<D>>;
 
 template <int D>
 inline constexpr std::array kRegistry{
@@ -27,8 +24,7 @@ inline constexpr std::array kRegistry{
 
 template <int D>
 Function<D> find(Source source) {
-  for (const auto& v : kRegistry<D>)
-    if (v.source == source) return v.function;
+  if (const Function<D> f = core::find_registered(kRegistry<D>, source)) return f;
   throw std::logic_error("no source variant registered for fluid.source = " +
                          std::string(core::name_of(kSourceNames, source)));
 }

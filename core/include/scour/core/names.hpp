@@ -34,6 +34,22 @@ constexpr std::optional<E> from_name(const std::array<Named<E>, N>& table, std::
   return std::nullopt;
 }
 
+// A method registry: one entry per variant, the case key's value and the function that
+// implements it (fluid/src/gradient/registry.hpp, fluid/src/sources/registry.hpp).
+template <class K, class F>
+struct Registered {
+  K key;
+  F function;
+};
+
+// The function a registry holds for `key`; null when none is registered.
+template <class K, class F, std::size_t N>
+constexpr F find_registered(const std::array<Registered<K, F>, N>& registry, K key) {
+  for (const auto& e : registry)
+    if (e.key == key) return e.function;
+  return nullptr;
+}
+
 namespace detail {
 template <const auto& Table>
 constexpr std::size_t joined_size() {
