@@ -76,6 +76,7 @@ coupling::SimulationConfig simulation_config(const scene::Case& c) {
   cfg.sediment_mode = c.sediment_mode;
   cfg.grains = c.grains;
   for (const auto& q : c.reference_bed) cfg.reference_bed.emplace_back(q[0], q[1]);
+  cfg.sand = c.sand;
   cfg.inflows = c.inflows;
   cfg.outflows = c.outflows;
   cfg.time_end = c.time_end;

@@ -146,7 +146,7 @@ class RunOutput {
     for (const auto& c : columns_) names.push_back(c.name);
     series_ = resume ? std::make_unique<io::SeriesWriter>(out / "series.csv", names, saved("out.series_rows"))
                      : std::make_unique<io::SeriesWriter>(out / "series.csv", names);
-    const std::vector<std::string> bed_columns{"time", "x", "z_bed"};
+    const std::vector<std::string> bed_columns{"time", "x", "z_bed", "z_sand"};
     if (sim.erosion())
       bed_ = resume ? std::make_unique<io::SeriesWriter>(out / "bed.csv", bed_columns, saved("out.bed_rows"))
                     : std::make_unique<io::SeriesWriter>(out / "bed.csv", bed_columns);
@@ -170,8 +170,9 @@ class RunOutput {
     if (!bed_ || !erosion) return;
     const auto x = erosion->bed().column_x();
     const auto z = sim_.bed_z();
+    const auto zs = sim_.sand_z();
     for (std::size_t k = 0; k < x.size(); ++k) {
-      const double v[3] = {sim_.time(), x[k], z[k]};
+      const double v[4] = {sim_.time(), x[k], z[k], zs[k]};
       bed_->row(v);
     }
   }

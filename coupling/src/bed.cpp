@@ -1,10 +1,12 @@
 #include "scour/coupling/bed.hpp"
 
+#include "scour/coupling/keys.hpp"
 #include "scour/fluid/neighbour_grid.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace scour::coupling {
 
@@ -123,6 +125,100 @@ void bed_profile(const MovableBed& bed, const fluid::Particles<2>& p, std::vecto
     auto& z = z_bed[static_cast<std::size_t>(bed.column(s))];
     z = std::max(z, p.position[i][1] + half);
   }
+}
+
+void SandSurfaceParams::validate() const {
+  core::require(key::bed_profile_rest_speed, rest_speed);
+  core::require(key::bed_profile_gauge_radius, gauge_radius);
+}
+
+namespace {
+// Points hashed into square cells of a given size: the sand body's contact search.
+class CellHash {
+ public:
+  CellHash(std::span<const Vec2> x, double cell) : x_(x), h_(cell) {
+    order_.reserve(x.size());
+    for (std::size_t k = 0; k < x.size(); ++k) order_.emplace_back(key(x[k]), static_cast<int>(k));
+    std::sort(order_.begin(), order_.end());
+  }
+  // Calls f(k) for every point k within r (<= cell) of y.
+  template <class F>
+  void near(const Vec2& y, double r, F&& f) const {
+    const auto cx = cell_of(y[0]), cy = cell_of(y[1]);
+    for (std::int64_t i = cx - 1; i <= cx + 1; ++i)
+      for (std::int64_t j = cy - 1; j <= cy + 1; ++j) {
+        const std::int64_t k = pack(i, j);
+        auto it = std::lower_bound(order_.begin(), order_.end(), std::pair<std::int64_t, int>{k, -1});
+        for (; it != order_.end() && it->first == k; ++it)
+          if ((x_[static_cast<std::size_t>(it->second)] - y).squaredNorm() <= r * r) f(it->second);
+      }
+  }
+
+ private:
+  std::int64_t cell_of(double v) const { return static_cast<std::int64_t>(std::floor(v / h_)); }
+  static std::int64_t pack(std::int64_t i, std::int64_t j) { return (i << 32) ^ (j & 0xffffffff); }
+  std::int64_t key(const Vec2& y) const { return pack(cell_of(y[0]), cell_of(y[1])); }
+  std::span<const Vec2> x_;
+  double h_;
+  std::vector<std::pair<std::int64_t, int>> order_;
+};
+}  // namespace
+
+void sand_surface(const MovableBed& bed, const fluid::Particles<2>& p, const SandSurfaceParams& sp,
+                  std::vector<double>& z) {
+  const double l0 = bed.spacing();
+  const auto base = bed.column_base();
+  z.assign(base.begin(), base.end());
+  if (bed.empty()) return;
+  // The sand: the bed, then resting sediment connected to it.
+  std::vector<Vec2> sand, loose;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.flags[i] & fluid::flag::movable_bed) {
+      if (bed.slot_of(p.id[i]) >= 0) sand.push_back(p.position[i]);
+    } else if (p.kind[i] == fluid::Kind::Sediment && p.velocity[i].norm() < sp.rest_speed) {
+      loose.push_back(p.position[i]);
+    }
+  }
+  const double reach = kSandContact * l0;
+  if (!loose.empty()) {
+    const CellHash of_bed(sand, reach), of_loose(loose, reach);
+    std::vector<char> on(loose.size(), 0);
+    std::vector<int> front;
+    for (std::size_t k = 0; k < loose.size(); ++k) {
+      bool touches = false;
+      of_bed.near(loose[k], reach, [&](int) { touches = true; });
+      if (touches) on[k] = 1, front.push_back(static_cast<int>(k));
+    }
+    while (!front.empty()) {  // resting on sediment that rests on the bed
+      const int k = front.back();
+      front.pop_back();
+      of_loose.near(loose[static_cast<std::size_t>(k)], reach, [&](int m) {
+        if (!on[static_cast<std::size_t>(m)]) on[static_cast<std::size_t>(m)] = 1, front.push_back(m);
+      });
+    }
+    for (std::size_t k = 0; k < loose.size(); ++k)
+      if (on[k]) sand.push_back(loose[k]);
+  }
+  // The gauge: a ball of radius R on discs of radius l0/2 touches disc j at the column's x
+  // when its centre is sqrt((R + l0/2)² − δ²) above the disc's centre, δ = |x − x_j|.
+  const double R = sp.gauge_radius * l0, L = R + 0.5 * l0;
+  const auto cx = bed.column_x();
+  for (const auto& y : sand) {
+    auto c = static_cast<std::size_t>(std::lower_bound(cx.begin(), cx.end(), y[0] - L) - cx.begin());
+    for (; c < cx.size() && cx[c] < y[0] + L; ++c) {
+      const double d = cx[c] - y[0];
+      z[c] = std::max(z[c], y[1] + std::sqrt(std::max(L * L - d * d, 0.0)) - R);
+    }
+  }
+}
+
+double surface_volume(const MovableBed& bed, std::span<const double> z, double x_lo, double x_hi) {
+  const auto cx = bed.column_x();
+  const auto base = bed.column_base();
+  double a = 0;
+  for (std::size_t c = 0; c < cx.size(); ++c)
+    if (cx[c] >= x_lo && cx[c] <= x_hi) a += std::max(z[c] - base[c], 0.0);
+  return a * bed.spacing();
 }
 
 std::vector<double> reference_profile(const MovableBed& bed, std::span<const Vec2> polyline,

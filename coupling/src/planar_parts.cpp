@@ -12,12 +12,14 @@ bool has_movable_bed(std::span<const std::uint8_t> flags) {
 }  // namespace
 
 PlanarParts<2>::PlanarParts(const SimulationConfig& cfg, fluid::Particles<2>& p)
-    : erosion_enabled_(cfg.erosion_enabled), erosion_start_(cfg.erosion_start), outflows_(cfg.outflows) {
+    : erosion_enabled_(cfg.erosion_enabled), erosion_start_(cfg.erosion_start), sand_(cfg.sand), outflows_(cfg.outflows) {
+  sand_.validate();
   const double l0 = cfg.fluid.spacing;
   if (has_movable_bed(p.flags)) {
     erosion_ = std::make_unique<ErosionModel>(cfg.erosion, l0, p);
     bed_profile(erosion_->bed(), p, z_bed_);
     z_ref_ = reference_profile(erosion_->bed(), cfg.reference_bed, z_bed_);
+    z_sand_ref_ = reference_profile(erosion_->bed(), cfg.reference_bed, sand_z(p));
   }
   for (const auto& spec : cfg.inflows) {
     inflow_.emplace_back(spec, l0);
@@ -48,6 +50,7 @@ PlanarParts<3>::PlanarParts(const SimulationConfig& cfg, const fluid::Particles<
 
 void PlanarParts<2>::erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid, double time) {
   last_erosion_ = {};
+  sand_stale_ = true;  // the fluid step moved the sediment
   if (!erosion_ || !erosion_enabled_ || time < erosion_start_) return;
   if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
   last_erosion_ = erosion_->apply(p, fluid.grid().list());
@@ -88,11 +91,23 @@ double PlanarParts<2>::outflow_level(double time) const {
   return outflows_.empty() ? 0.0 : table_value(outflows_.front().level, time);
 }
 
+std::span<const double> PlanarParts<2>::sand_z(const fluid::Particles<2>& p) const {
+  if (!erosion_) return {};
+  if (sand_stale_) sand_surface(erosion_->bed(), p, sand_, z_sand_);
+  sand_stale_ = false;
+  return z_sand_;
+}
+
 double PlanarParts<2>::bed_probe(const ProbeSpec& pr, const fluid::Particles<2>& p) const {
   if (!erosion_) return 0.0;
   const auto& bed = erosion_->bed();
-  return pr.type == ProbeType::ScourDepth ? scour_depth_max(bed.column_x(), z_ref_, z_bed_, pr.lo[0], pr.hi[0])
-                                          : bed_volume(bed, p, pr.lo[0], pr.hi[0]);
+  switch (pr.type) {
+    case ProbeType::ScourDepth: return scour_depth_max(bed.column_x(), z_sand_ref_, sand_z(p), pr.lo[0], pr.hi[0]);
+    case ProbeType::BedVolume: return surface_volume(bed, sand_z(p), pr.lo[0], pr.hi[0]);
+    case ProbeType::ScourDepthBed: return scour_depth_max(bed.column_x(), z_ref_, z_bed_, pr.lo[0], pr.hi[0]);
+    case ProbeType::BedVolumeBed: return bed_volume(bed, p, pr.lo[0], pr.hi[0]);
+    default: return 0.0;
+  }
 }
 
 PlanarState PlanarParts<2>::state() const {
@@ -111,6 +126,7 @@ void PlanarParts<2>::set_state(PlanarState s) {
   if (erosion_) {
     erosion_->set_state(std::move(*s.erosion));
     z_bed_.assign(s.z_bed.begin(), s.z_bed.end());
+    sand_stale_ = true;
   }
   for (std::size_t k = 0; k < inflow_.size(); ++k) inflow_[k].set_last_column(s.inflow_last_column[k]);
   if (grains_) grains_->set_state(std::move(*s.grains));

@@ -49,6 +49,8 @@ double evaluate(const ProbeSpec& p, const fluid::Particles<D>& ps, double n0) {
       case ProbeType::Discharge:
       case ProbeType::SedimentW:
       case ProbeType::SedimentZ:
+      case ProbeType::ScourDepthBed:
+      case ProbeType::BedVolumeBed:
         break;
     }
   }

@@ -162,6 +162,8 @@ void read_sediment(Scope& root, Case& c) {
   p.release = e.choice("release_velocity", coupling::kReleaseVelocityNames);
 
   Scope bp = root.section("bed_profile");
+  c.sand.rest_speed = bp.number("rest_speed");
+  c.sand.gauge_radius = bp.number("gauge_radius");
   if (bp.has("reference")) {
     c.reference_bed = bp.vector_list("reference", c.dimension, 2);
     for (std::size_t i = 1; i < c.reference_bed.size(); ++i)
@@ -230,6 +232,7 @@ void read_probes(Scope& root, Case& c) {
   // Every case with a movable bed reports these (CONTRACT.md "Probes").
   if (c.beds.empty()) return;
   for (auto [name, type] : {std::pair{"scour_depth_max", coupling::ProbeType::ScourDepth},
+                            std::pair{"scour_depth_bed", coupling::ProbeType::ScourDepthBed},
                             std::pair{"bed_volume", coupling::ProbeType::BedVolume}}) {
     if (names.count(name)) continue;
     ProbeSpec p;

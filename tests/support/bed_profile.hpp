@@ -16,17 +16,18 @@
 
 namespace scour::testing {
 
-// Final bed profile (x, z_bed) of bed.csv: the rows of its last time.
-inline std::vector<std::pair<double, double>> last_profile(const std::filesystem::path& file) {
+// Final profile (x, z_sand) of bed.csv, the sand surface (or with sand = false the top of the
+// bed particles, z_bed): the rows of its last time.
+inline std::vector<std::pair<double, double>> last_profile(const std::filesystem::path& file, bool sand = true) {
   std::ifstream in(file);
   std::string line;
-  std::getline(in, line);  // header time,x,z_bed
+  std::getline(in, line);  // header time,x,z_bed,z_sand
   std::map<double, std::vector<std::pair<double, double>>> by_time;
   while (std::getline(in, line)) {
     std::istringstream s(line);
-    double t, x, z;
+    double t, x, zb, zs;
     char c;
-    if (s >> t >> c >> x >> c >> z) by_time[t].emplace_back(x, z);
+    if (s >> t >> c >> x >> c >> zb >> c >> zs) by_time[t].emplace_back(x, sand ? zs : zb);
   }
   auto p = by_time.empty() ? std::vector<std::pair<double, double>>{} : by_time.rbegin()->second;
   std::sort(p.begin(), p.end());

@@ -37,6 +37,7 @@ struct Structs {
     c.fluid.validate();
     (void)fluid::make_pressure_solver(c.fluid.solver);
     c.erosion.validate();
+    c.sand.validate();
     c.grains.validate();
     box.upper = sediment::Vec<2>(1.0, 1.0);
     dry.boxes = {box};
@@ -120,6 +121,8 @@ const std::vector<Field>& fields() {
     field("erosion.impact_difference", [](Structs& s) -> auto& { return s.c.erosion.impact_difference; }, false),
     field("erosion.full_window", [](Structs& s) -> auto& { return s.c.erosion.full_window; }, false),
     field("erosion.release_velocity", [](Structs& s) -> auto& { return s.c.erosion.release; }, false),
+    field("bed_profile.rest_speed", [](Structs& s) -> auto& { return s.c.sand.rest_speed; }),
+    field("bed_profile.gauge_radius", [](Structs& s) -> auto& { return s.c.sand.gauge_radius; }),
     field("probe[].origin", [](Structs& s) -> auto& { return s.probe.origin; }, false),
     field("probe[].min_pnd_ratio", [](Structs& s) -> auto& { return s.probe.min_pnd_ratio; }, false),
     field("grains.density", [](Structs& s) -> auto& { return s.dry.grains.density; }),

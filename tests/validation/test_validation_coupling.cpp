@@ -128,7 +128,7 @@ TEST(validation_coupling, pickup_never_grows_the_bed_dem_does) {
   }
   const Series& pk = runs[0].s;
   for (std::size_t i = 1; i < pk.rows(); ++i) EXPECT_LE(pk["n_bed"][i], pk["n_bed"][i - 1]) << "pickup grew the bed";
-  EXPECT_GE(pk["scour_depth_max"].back(), pk["scour_depth_max"].front()) << "pickup refilled the hole";
+  EXPECT_GE(pk["scour_depth_bed"].back(), pk["scour_depth_bed"].front()) << "pickup grew the never-picked bed";
   // The backfill criterion (the long test asks it of six releases, each): the hole
   // refilled to at most half its depth, the deposit no steeper than the repose angle of this
   // DEM sand (31.8 +- 3 deg, docs/dem.md section 7.1), over the hole and two columns beyond it.
@@ -151,5 +151,7 @@ TEST(validation_coupling, pickup_never_grows_the_bed_dem_does) {
                 runs[k].tag.c_str(), dm["n_resettled"].back(), d0, d1, slope, ok ? "meets the criterion" : "does not");
   }
   EXPECT_GE(met, 2) << "dem: fewer than two of three releases refill the hole to half, no steeper than repose";
-  std::printf("pickup: scour depth %.4f -> %.4f m\n", pk["scour_depth_max"].front(), pk["scour_depth_max"].back());
+  std::printf("pickup: scour depth %.4f -> %.4f m (sand surface), %.4f -> %.4f m (never-picked bed)\n",
+              pk["scour_depth_max"].front(), pk["scour_depth_max"].back(), pk["scour_depth_bed"].front(),
+              pk["scour_depth_bed"].back());
 }

@@ -36,12 +36,13 @@ TEST(validation_erosion, dam_break_scours_where_the_flow_is_fast) {
   std::ifstream f(out / "bed.csv");
   std::string line;
   std::getline(f, line);
-  EXPECT_EQ(line, "time,x,z_bed");
+  EXPECT_EQ(line, "time,x,z_bed,z_sand");
   std::map<double, std::vector<double>> z_by_x;  // in time order
   double t_last = 0;
   while (std::getline(f, line)) {
     double t, x, z;
-    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf", &t, &x, &z), 3) << line;
+    double zs;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &z, &zs), 4) << line;
     z_by_x[x].push_back(z);
     t_last = t;
   }

@@ -1,7 +1,8 @@
 // The reference paper's seawall case (cases/seawall_backwash.toml, PAPER.md §5) at CI size:
-// the shipped case at l0 = 20 mm. Asserts the discharge over the crest, a scour hole where
-// the nappe lands, the pick-up model's monotone bed, and that every particle is accounted
-// for, in pickup mode; and that in dem mode resettled grains refill part of the hole.
+// the shipped case at l0 = 20 mm. Asserts the discharge over the crest, a scour hole in the
+// sand surface where the nappe lands, the pick-up model's monotone never-picked bed, and that
+// every particle is accounted for, in pickup mode; and that in dem mode resettled grains
+// refill part of the hole.
 #include "../support/run_scour.hpp"
 
 #include "scour/scene/case.hpp"
@@ -28,15 +29,18 @@ std::string coarse_args(const fs::path& out, const std::string& mode) {
   return "run " + case_file("seawall_backwash.toml").string() + buf + " --out " + out.string();
 }
 
-// bed.csv as z_bed per column x, one value per snapshot time (in time order).
-std::map<double, std::vector<double>> read_bed(const fs::path& file) {
+// bed.csv (time,x,z_bed,z_sand) as z_bed or z_sand per column x, one value per snapshot time
+// (in time order).
+enum class Surface { Bed, Sand };
+std::map<double, std::vector<double>> read_bed(const fs::path& file, Surface which) {
   std::map<double, std::vector<double>> z;
   std::ifstream f(file);
   std::string line;
   std::getline(f, line);
+  EXPECT_EQ(line, "time,x,z_bed,z_sand");
   while (std::getline(f, line)) {
-    double t, x, zb;
-    if (std::sscanf(line.c_str(), "%lf,%lf,%lf", &t, &x, &zb) == 3) z[x].push_back(zb);
+    double t, x, zb, zs;
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &zb, &zs) == 4) z[x].push_back(which == Surface::Bed ? zb : zs);
   }
   return z;
 }
@@ -77,8 +81,8 @@ void scour_hole_forms_where_the_nappe_lands(const fs::path& out) {
   const double h = time_mean(s, "crest_h", 1.5, kEnd);
   ASSERT_GT(h, 0.0);
   const double x_land = (q / h) * std::sqrt(2 * (kWall + 0.5 * h) / 9.81);
-  // The deepest column of the final bed.
-  const auto z = read_bed(out / "bed.csv");
+  // The deepest column of the final sand surface.
+  const auto z = read_bed(out / "bed.csv", Surface::Sand);
   double best = -1, x_best = 0;
   for (const auto& [x, zs] : z) {
     if (x > 1.5) continue;  // as the scour_depth_max probe: the drawdown zone near the outflow is not the toe
@@ -91,13 +95,13 @@ void scour_hole_forms_where_the_nappe_lands(const fs::path& out) {
               "deepest scour %.3f m at x = %.3f m\n", kSpacing, q, h, x_land, best, x_best);
 }
 
-void pickup_never_grows_the_bed(const fs::path& out) {
+void pickup_never_grows_the_never_picked_bed(const fs::path& out) {
   const Series s = read_series(out / "series.csv");
   for (std::size_t i = 1; i < s.rows(); ++i) {
     ASSERT_LE(s["n_bed"][i], s["n_bed"][i - 1]) << "t = " << s["time"][i];
-    ASSERT_GE(s["scour_depth_max"][i], s["scour_depth_max"][i - 1]) << "t = " << s["time"][i];
+    ASSERT_GE(s["scour_depth_bed"][i], s["scour_depth_bed"][i - 1]) << "t = " << s["time"][i];
   }
-  for (const auto& [x, zs] : read_bed(out / "bed.csv"))
+  for (const auto& [x, zs] : read_bed(out / "bed.csv", Surface::Bed))
     for (std::size_t k = 1; k < zs.size(); ++k) ASSERT_LE(zs[k], zs[k - 1] + 1e-12) << "bed regrew at x = " << x;
 }
 
@@ -123,7 +127,7 @@ TEST(validation_seawall, pickup_coarse_discharge_scour_and_accounting) {
   }
   {
     SCOPED_TRACE("pickup never grows the bed");
-    pickup_never_grows_the_bed(out);
+    pickup_never_grows_the_never_picked_bed(out);
   }
 }
 
@@ -132,23 +136,26 @@ TEST(validation_seawall, dem_refills_part_of_the_hole_after_the_peak) {
   const Result r = run_scour(coarse_args(out, "dem"));
   ASSERT_EQ(r.code, 0) << r.output;
   const Series s = read_series(out / "series.csv");
-  const auto& ds = s["scour_depth_max"];
+  // Measured on the top of the bed particles (scour_depth_bed), which is what resettlement
+  // changes: a grain that rejoins the bed raises it. The sand surface (scour_depth_max) counts
+  // the grain as sand as soon as it rests, before it rejoins, and its gauge foot does not enter
+  // a pit one column wide, so its peak is lower (one run at 20 mm: 0.028 m against 0.06 m).
+  const auto& ds = s["scour_depth_bed"];
   const auto& t = s["time"];
   const double peak = *std::max_element(ds.begin(), ds.end());
   EXPECT_GE(peak, 2 * kSpacing) << "a hole must form before it can refill";
   // Resettled grains refill a hole at least two layers deep by at least one layer: some row
-  // has D_s one layer below an earlier one of two layers or more (pickup mode never does:
-  // its D_s never falls). D_s comes in whole grain layers (multiples of the spacing, written
-  // as decimals): the slack, far below one layer, keeps 0.04 - 0.02 >= 0.02 from rounding.
-  // The hole refills and is dug again several times in a run (at c5419b2: 0.02 ->
-  // 0 m at 4.32 s, 0.04 -> 0.02 m at 5.22 s, then 0.06 m at 5.93 s), so the depth at the end
-  // is a draw of round-off, and the refill is looked for over the whole run.
+  // has D_s one layer below an earlier one of two layers or more. The
+  // slack, far below one layer, keeps a refill of exactly one layer from rounding. The hole
+  // refills and is dug again several times in a run, so the depth at the end is a draw of
+  // round-off, and the refill is looked for over the whole run.
   double deepest = 0, refill = 0, refill_at = -1;
   for (std::size_t i = 0; i < ds.size(); ++i) {
     if (deepest >= 2 * kSpacing - 1e-9 && deepest - ds[i] > refill) refill = deepest - ds[i], refill_at = t[i];
     deepest = std::max(deepest, ds[i]);
   }
-  std::printf("D_s peak %.3f m; largest refill of a hole of two layers or more: %.3f m (at t = %.2f s)\n", peak,
-              refill, refill_at);
+  std::printf("D_s (bed) peak %.3f m; largest refill of a hole of two layers or more: %.3f m (at t = %.2f s); "
+              "D_s on the sand surface: peak %.3f m, end %.3f m\n", peak, refill, refill_at,
+              *std::max_element(s["scour_depth_max"].begin(), s["scour_depth_max"].end()), s["scour_depth_max"].back());
   EXPECT_GE(refill, kSpacing - 1e-9) << "resettled grains refill at least one layer of a hole";
 }

@@ -73,6 +73,26 @@ class MovableBed {
   std::vector<int> column_;
 };
 
+// The sand surface z_sand(x), the paper's D_s is measured on (docs/theory.md "The sand
+// surface"): per lattice column, the height at which a ball of radius R = gauge_radius l0,
+// lowered vertically onto the column's x, touches the sand, plus R — the reading of a point
+// gauge with a round foot. The sand is every particle still in the bed (fixed lattice or
+// resettled grain) and every sediment particle slower than rest_speed that touches that body
+// (within kSandContact l0 of a bed particle or of sediment that does, transitively); each is
+// a disc of diameter l0. On an intact level lattice z_sand = z_bed (the top face); moving
+// grains and suspended sediment are not sand; a column with no sand reports its base.
+struct SandSurfaceParams {
+  double rest_speed = 0.1;    // m/s (bed_profile.rest_speed)
+  double gauge_radius = 1.0;  // × l0 (bed_profile.gauge_radius); 0: the upper envelope of the discs
+  void validate() const;      // throws std::invalid_argument naming the key
+};
+inline constexpr double kSandContact = 1.5;  // × l0: sediment this close to sand rests on it
+void sand_surface(const MovableBed& bed, const fluid::Particles<2>& p, const SandSurfaceParams& s,
+                  std::vector<double>& z_sand);
+
+// Sand area (m² in 2D) over the columns with x in [x_lo, x_hi]: Σ (z − column base) l0.
+double surface_volume(const MovableBed& bed, std::span<const double> z, double x_lo, double x_hi);
+
 // Bed surface profile z_b(x): per lattice column, the top face (centre + l0/2) of the highest
 // particle still in the bed; a column eroded to nothing reports its initial base. These
 // measures scan the store (any order), so they stay valid after a compaction.
@@ -87,7 +107,7 @@ std::vector<double> reference_profile(const MovableBed& bed, std::span<const Vec
 double scour_depth_max(std::span<const double> column_x, std::span<const double> reference,
                        std::span<const double> z_bed, double x_lo, double x_hi);
 
-// Bed area (m² in 2D): particles still in the bed with x in [x_lo, x_hi], each l0².
+// Bed area (m² in 2D) of the never-picked bed: particles still in the bed with x in [x_lo, x_hi], each l0².
 double bed_volume(const MovableBed& bed, const fluid::Particles<2>& p, double x_lo, double x_hi);
 
 }  // namespace scour::coupling

@@ -38,6 +38,7 @@ struct SimulationConfig {
   SedimentMode sediment_mode = SedimentMode::Pickup;
   GrainParams grains;  // dem mode only
   std::vector<Vec2> reference_bed;  // polyline for scour_depth; empty: the initial bed
+  SandSurfaceParams sand;           // the sand surface the scour probes measure
   std::vector<InflowSpec> inflows;  // 2D only
   std::vector<OutflowSpec> outflows;  // 2D only
   double time_end = 0;  // s; > 0: storage for every particle the inflows will add is reserved
@@ -89,6 +90,9 @@ class PlanarParts<2> {
   const ErosionModel* erosion() const { return erosion_.get(); }
   std::span<const double> bed_z() const { return z_bed_; }
   std::span<const double> bed_reference() const { return z_ref_; }
+  // The sand surface of the current state (computed when first asked after a step).
+  std::span<const double> sand_z(const fluid::Particles<2>& p) const;
+  std::span<const double> sand_reference() const { return z_sand_ref_; }
   const ErosionReport& last_erosion() const { return last_erosion_; }
   const GrainPhase* grains() const { return grains_.get(); }
   const GrainReport& last_grains() const { return last_grains_; }
@@ -102,6 +106,10 @@ class PlanarParts<2> {
   double erosion_start_;
   std::unique_ptr<ErosionModel> erosion_;
   std::vector<double> z_bed_, z_ref_;
+  SandSurfaceParams sand_;
+  std::vector<double> z_sand_ref_;
+  mutable std::vector<double> z_sand_;  // cache of sand_z, valid while !sand_stale_
+  mutable bool sand_stale_ = true;
   ErosionReport last_erosion_;
   std::unique_ptr<GrainPhase> grains_;
   GrainReport last_grains_;
@@ -130,6 +138,8 @@ class PlanarParts<3> {
   const ErosionModel* erosion() const { return nullptr; }
   std::span<const double> bed_z() const { return {}; }
   std::span<const double> bed_reference() const { return {}; }
+  std::span<const double> sand_z(const fluid::Particles<3>&) const { return {}; }
+  std::span<const double> sand_reference() const { return {}; }
   const ErosionReport& last_erosion() const { return none_erosion_; }
   const GrainPhase* grains() const { return nullptr; }
   const GrainReport& last_grains() const { return none_grains_; }

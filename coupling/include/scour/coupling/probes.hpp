@@ -9,19 +9,26 @@
 
 namespace scour::coupling {
 
-// ScourDepth and BedVolume measure the movable bed (bed.hpp) over the x band [min.x, max.x];
+// ScourDepth and BedVolume measure the sand surface (bed.hpp, sand_surface), ScourDepthBed and
+// BedVolumeBed the never-picked bed (bed_profile, bed_volume), over the x band [min.x, max.x];
 // Simulation evaluates them, evaluate() returns 0 for them.
 // Discharge is the unit discharge through the region's x band (needs the spacing): the
 // Simulation evaluates it with discharge(), evaluate() returns 0 for it.
 // SedimentW and SedimentZ: mean vertical velocity and mean height of the sediment particles
 // (kind 3, moving grains) inside the region.
-enum class ProbeType { Front, Height, MeanPressure, ScourDepth, BedVolume, Discharge, SedimentW, SedimentZ };
+enum class ProbeType {
+  Front, Height, MeanPressure, ScourDepth, BedVolume, Discharge, SedimentW, SedimentZ, ScourDepthBed, BedVolumeBed
+};
 inline constexpr std::array kProbeTypeNames{
     core::Named{ProbeType::Front, "front"},           core::Named{ProbeType::Height, "height"},
     core::Named{ProbeType::MeanPressure, "mean_pressure"}, core::Named{ProbeType::ScourDepth, "scour_depth"},
     core::Named{ProbeType::BedVolume, "bed_volume"},  core::Named{ProbeType::Discharge, "discharge"},
-    core::Named{ProbeType::SedimentW, "sediment_w"},  core::Named{ProbeType::SedimentZ, "sediment_z"}};  // probe[].type
-inline bool is_bed_probe(ProbeType t) { return t == ProbeType::ScourDepth || t == ProbeType::BedVolume; }
+    core::Named{ProbeType::SedimentW, "sediment_w"},  core::Named{ProbeType::SedimentZ, "sediment_z"},
+    core::Named{ProbeType::ScourDepthBed, "scour_depth_bed"}, core::Named{ProbeType::BedVolumeBed, "bed_volume_bed"}};  // probe[].type
+inline bool is_bed_probe(ProbeType t) {
+  return t == ProbeType::ScourDepth || t == ProbeType::BedVolume || t == ProbeType::ScourDepthBed ||
+         t == ProbeType::BedVolumeBed;
+}
 
 struct ProbeSpec {
   std::string name;

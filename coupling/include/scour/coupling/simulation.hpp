@@ -73,6 +73,9 @@ class Simulation {
   // Bed profile z_b at the column x of erosion()->bed(), current after every step.
   std::span<const double> bed_z() const { return planar_.bed_z(); }
   std::span<const double> bed_reference() const { return planar_.bed_reference(); }
+  // The sand surface per bed column (bed.hpp, sand_surface) and its reference.
+  std::span<const double> sand_z() const { return planar_.sand_z(p_); }
+  std::span<const double> sand_reference() const { return planar_.sand_reference(); }
   const ErosionReport& last_erosion() const { return planar_.last_erosion(); }
   // dem mode: the DEM grain phase (null in pickup mode, which builds no DEM state).
   const GrainPhase* grains() const { return planar_.grains(); }

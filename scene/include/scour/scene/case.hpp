@@ -124,6 +124,7 @@ struct Case {
   double erosion_start = 0.0;  // erosion.start_time, s
   coupling::ErosionParams erosion;
   std::vector<Vec3> reference_bed;  // bed_profile.reference; empty: the initial bed
+  coupling::SandSurfaceParams sand;  // bed_profile.rest_speed, .gauge_radius
   std::vector<coupling::InflowSpec> inflows;    // [[inflow]] (2D)
   std::vector<coupling::OutflowSpec> outflows;  // [[outflow]] (2D)
   std::vector<ProbeSpec> probes;
