@@ -77,6 +77,7 @@ coupling::SimulationConfig simulation_config(const scene::Case& c) {
   cfg.grains = c.grains;
   for (const auto& q : c.reference_bed) cfg.reference_bed.emplace_back(q[0], q[1]);
   cfg.sand = c.sand;
+  cfg.slump = c.slump;
   cfg.inflows = c.inflows;
   cfg.outflows = c.outflows;
   cfg.time_end = c.time_end;

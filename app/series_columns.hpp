@@ -49,6 +49,7 @@ std::vector<SeriesColumn<D>> series_columns(const coupling::Simulation<D>& sim) 
   if (sim.erosion()) {
     c.push_back({"n_pick_shear", [n](const Sim& s, const R&) { return n(s.erosion()->total_shear()); }});
     c.push_back({"n_pick_impact", [n](const Sim& s, const R&) { return n(s.erosion()->total_impact()); }});
+    c.push_back({"n_pick_slump", [n](const Sim& s, const R&) { return n(s.total_slumped()); }});
     c.push_back({"n_removed_sediment", [n](const Sim& s, const R&) { return n(s.removed_sediment()); }});
   }
   if (sim.has_inflow()) c.push_back({"n_generated", [n](const Sim& s, const R&) { return n(s.generated()); }});

@@ -261,6 +261,8 @@ void save_checkpoint(const Simulation<D>& sim, io::Archive& a) {
 
   if (s.planar.erosion) {
     save_erosion(a, "erosion.", *s.planar.erosion);
+    a.put("slump.next", s.planar.slump.next);
+    a.put_int("slump.total", s.planar.slump.total);
     a.put("erosion.z_bed", s.planar.z_bed);
   }
   a.put("inflow.last_column", s.planar.inflow_last_column);
@@ -318,6 +320,11 @@ void restore_checkpoint(Simulation<D>& sim, const io::Archive& a) {
   if (planar.erosion) {
     const std::size_t columns = sim.erosion() ? sim.erosion()->bed().column_x().size() : 0;
     restore_erosion(a, "erosion.", columns, *planar.erosion);
+    // A checkpoint written before the slope check existed has none: its clock starts now.
+    if (a.f64.count("slump.next")) {
+      planar.slump.next = finite_at(a, "slump.next", 1)[0];
+      planar.slump.total = a.integer("slump.total");
+    }
     const auto& z = a.f64_at("erosion.z_bed", planar.z_bed.size());
     planar.z_bed.assign(z.begin(), z.end());
   }

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -115,7 +116,23 @@ void ErosionModel::update_slopes(const fluid::Particles<2>& p) {
       if (j < 0 || p.kind[static_cast<std::size_t>(j)] != fluid::Kind::WallSurface) continue;
       if ((bed_.position(t) - bed_.position(s)).squaredNorm() <= r2) pts.push_back(bed_.position(t));
     }
-    theta_[static_cast<std::size_t>(s)] = local_bed_slope(pts);
+    double theta = local_bed_slope(pts);
+    if (e_.normal == BedNormal::Water) {
+      // The normal (sin θ, cos θ) must point away from the bed particles (surface and inner)
+      // around: on a vertical or overhanging face the upward normal points into the sand.
+      Vec2 centroid = Vec2::Zero();
+      int n_bed = 0;
+      for (int t : bed_.neighbours(s)) {
+        if (bed_.index(t) < 0 || (bed_.position(t) - bed_.position(s)).squaredNorm() > r2) continue;
+        centroid += bed_.position(t);
+        ++n_bed;
+      }
+      if (n_bed > 0) {
+        const Vec2 out = bed_.position(s) - centroid / n_bed;
+        if (out[0] * std::sin(theta) + out[1] * std::cos(theta) < 0) theta += theta > 0 ? -std::numbers::pi : std::numbers::pi;
+      }
+    }
+    theta_[static_cast<std::size_t>(s)] = theta;
   }
   slopes_dirty_ = false;
 }
@@ -172,12 +189,8 @@ ErosionReport ErosionModel::apply(fluid::Particles<2>& p, const fluid::Neighbour
 
   for (std::size_t s = 0; s < pick_.size(); ++s) {
     if (pick_[s] == Pick::None) continue;
-    const auto i = static_cast<std::size_t>(bed_.index(static_cast<int>(s)));
-    p.kind[i] = fluid::Kind::Sediment;  // E_i = 3: released into the flow, never bed again
-    p.flags[i] = static_cast<std::uint8_t>(p.flags[i] & ~fluid::flag::movable_bed);
-    p.velocity[i] = e_.release == ReleaseVelocity::Flow ? flow_[s] : Vec2::Zero();
+    release(p, static_cast<int>(s), e_.release == ReleaseVelocity::Flow ? flow_[s] : Vec2::Zero(), rep);
     (pick_[s] == Pick::Shear ? rep.picked_shear : rep.picked_impact)++;
-    expose(p, static_cast<int>(s), rep);
   }
   if (rep.picked_shear + rep.picked_impact > 0) {
     slopes_dirty_ = true;
@@ -186,6 +199,15 @@ ErosionReport ErosionModel::apply(fluid::Particles<2>& p, const fluid::Neighbour
   total_shear_ += rep.picked_shear;
   total_impact_ += rep.picked_impact;
   return rep;
+}
+
+void ErosionModel::release(fluid::Particles<2>& p, int slot, const Vec2& velocity, ErosionReport& rep) {
+  const auto i = static_cast<std::size_t>(bed_.index(slot));
+  p.kind[i] = fluid::Kind::Sediment;  // E_i = 3: released into the flow
+  p.flags[i] = static_cast<std::uint8_t>(p.flags[i] & ~fluid::flag::movable_bed);
+  p.velocity[i] = velocity;
+  expose(p, slot, rep);
+  slopes_dirty_ = true;
 }
 
 void ErosionModel::add_slot(std::int64_t id, const Vec2& x) {

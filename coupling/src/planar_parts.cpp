@@ -17,6 +17,7 @@ PlanarParts<2>::PlanarParts(const SimulationConfig& cfg, fluid::Particles<2>& p)
   const double l0 = cfg.fluid.spacing;
   if (has_movable_bed(p.flags)) {
     erosion_ = std::make_unique<ErosionModel>(cfg.erosion, l0, p);
+    slump_ = SlopeFailure(cfg.slump, l0);
     bed_profile(erosion_->bed(), p, z_bed_);
     z_ref_ = reference_profile(erosion_->bed(), cfg.reference_bed, z_bed_);
     z_sand_ref_ = reference_profile(erosion_->bed(), cfg.reference_bed, sand_z(p));
@@ -54,14 +55,17 @@ void PlanarParts<2>::erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid,
   if (!erosion_ || !erosion_enabled_ || time < erosion_start_) return;
   if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
   last_erosion_ = erosion_->apply(p, fluid.grid().list());
-  if (last_erosion_.picked_shear + last_erosion_.picked_impact > 0) bed_profile(erosion_->bed(), p, z_bed_);
+  slump_.apply(p, *erosion_, fluid.grid().list(), sand_, time, last_erosion_);
+  if (last_erosion_.picked_shear + last_erosion_.picked_impact + last_erosion_.picked_slump > 0)
+    bed_profile(erosion_->bed(), p, z_bed_);
 }
 
 void PlanarParts<2>::move_grains(fluid::Particles<2>& p, const fluid::Particles<2>& before,
                                  fluid::FluidSolver<2>& fluid, double dt) {
   last_grains_ = {};
   if (!grains_) return;
-  const int adopted = last_erosion_.picked_shear + last_erosion_.picked_impact > 0 ? grains_->adopt(p) : 0;
+  const int picked = last_erosion_.picked_shear + last_erosion_.picked_impact + last_erosion_.picked_slump;
+  const int adopted = picked > 0 ? grains_->adopt(p) : 0;
   if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
   last_grains_ = grains_->step(p, before, fluid.grid().list(), dt, erosion_.get());
   last_grains_.adopted = adopted;
@@ -114,6 +118,7 @@ PlanarState PlanarParts<2>::state() const {
   PlanarState s;
   if (erosion_) {
     s.erosion = erosion_->state();
+    s.slump = slump_.state();
     s.z_bed = z_bed_;
   }
   for (const auto& in : inflow_) s.inflow_last_column.push_back(in.last_column());
@@ -125,6 +130,7 @@ PlanarState PlanarParts<2>::state() const {
 void PlanarParts<2>::set_state(PlanarState s) {
   if (erosion_) {
     erosion_->set_state(std::move(*s.erosion));
+    slump_.set_state(s.slump);
     z_bed_.assign(s.z_bed.begin(), s.z_bed.end());
     sand_stale_ = true;
   }

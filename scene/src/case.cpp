@@ -160,6 +160,11 @@ void read_sediment(Scope& root, Case& c) {
   p.impact_difference = e.choice("impact_difference", coupling::kImpactDifferenceNames);
   p.full_window = e.boolean("full_window");
   p.release = e.choice("release_velocity", coupling::kReleaseVelocityNames);
+  p.normal = e.choice("normal", coupling::kBedNormalNames);
+  c.slump.enabled = e.boolean("slump");
+  c.slump.repose_deg = e.number("repose_angle");
+  c.slump.interval = e.number("slump_interval");
+  c.slump.speed = e.number("slump_speed");
 
   Scope bp = root.section("bed_profile");
   c.sand.rest_speed = bp.number("rest_speed");

@@ -308,3 +308,32 @@ TEST(coupling_erosion, fixed_walls_never_change_and_bed_plus_sediment_is_conserv
       EXPECT_EQ(sc.p.kind[i], Kind::Sediment);
     }
 }
+
+TEST(coupling_erosion, the_bed_normal_points_into_the_water_on_every_face) {
+  // The level scene rotated so that its bed becomes a vertical face (90 deg) and an overhang
+  // (120 deg): with erosion.normal = water the fitted normal of a surface particle in the
+  // middle of the face points out of the sand, into the water; the paper's upward normal
+  // points into the sand on the overhang. A level and a 30 deg bed read the same either way.
+  for (double deg : {0.0, 30.0, 90.0, 120.0}) {
+    const double th = deg * std::numbers::pi / 180.0;
+    const Vec2 outward(std::sin(th), std::cos(th));
+    for (const auto normal : {coupling::BedNormal::Water, coupling::BedNormal::Up}) {
+      Scene sc(12, 4, 3, th);
+      ErosionParams e;
+      e.normal = normal;
+      ErosionModel m(e, l0, sc.p);
+      m.apply(sc.p, sc.list);  // fits the slopes
+      // The surface particle at the middle of the face (column 6 of the top row).
+      int slot = -1;
+      const Vec2 mid(std::cos(th) * 6.5 * l0 + std::sin(th) * -0.5 * l0, -std::sin(th) * 6.5 * l0 + std::cos(th) * -0.5 * l0);
+      for (std::size_t s = 0; s < m.bed().slots(); ++s)
+        if ((m.bed().position(static_cast<int>(s)) - mid).norm() < 1e-9) slot = static_cast<int>(s);
+      ASSERT_GE(slot, 0);
+      const double t = m.slope(slot);
+      const double along = Vec2(std::sin(t), std::cos(t)).dot(outward);
+      if (normal == coupling::BedNormal::Water || deg < 60) EXPECT_GT(along, 0.99) << deg << " deg";
+      else if (deg > 90) EXPECT_LT(along, 0.0) << deg << " deg: the upward normal points into the sand";
+      // (on an exactly vertical face the upward rule is a coin toss of the fit's round-off)
+    }
+  }
+}

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 
 using namespace scour;
 using coupling::MovableBed;
@@ -138,4 +140,65 @@ TEST(coupling_sand_surface, bad_keys_are_refused_by_name) {
   s = {};
   s.gauge_radius = 6;
   EXPECT_THROW(s.validate(), std::invalid_argument);
+}
+
+// ---- the slope check's geometry (slump.hpp) ----------------------------------------------
+
+#include "scour/coupling/slump.hpp"
+
+namespace {
+std::vector<double> columns(int n) {
+  std::vector<double> x;
+  for (int i = 0; i < n; ++i) x.push_back((i + 0.5) * l0);
+  return x;
+}
+}  // namespace
+
+TEST(coupling_slump, excess_is_the_height_above_the_lowest_repose_cone) {
+  const auto x = columns(11);
+  const double t = std::tan(32.0 * std::numbers::pi / 180.0);
+  // A straight slope of angle a: every inner column stands (tan a - tan phi) dx above the cone
+  // of its neighbour one column downhill, and further columns give lower cones when a > phi.
+  for (double a : {20.0, 45.0, 60.0}) {
+    std::vector<double> z;
+    for (double xi : x) z.push_back(-xi * std::tan(a * std::numbers::pi / 180.0));
+    int side = 0;
+    const double e = coupling::slump_excess(x, z, 5, t, 5 * l0, &side);
+    const double ta = std::tan(a * std::numbers::pi / 180.0);
+    const double expected = a > 32 ? 5 * l0 * (ta - t) : l0 * (ta - t);
+    EXPECT_NEAR(e, expected, 1e-12) << a << " deg";
+    EXPECT_EQ(side, 1) << "downhill is +x";
+  }
+  // Level: every cone is one spacing tan phi above the column.
+  const std::vector<double> level(11, 0.0);
+  EXPECT_NEAR(coupling::slump_excess(x, level, 0, t, 5 * l0), -l0 * t, 1e-12);
+  // Nothing within reach: no cone.
+  EXPECT_EQ(coupling::slump_excess(x, level, 5, t, 0.5 * l0), -std::numeric_limits<double>::infinity());
+}
+
+TEST(coupling_slump, a_gentle_lattice_staircase_stands_and_a_cliff_does_not) {
+  // A 1:4 staircase of whole layers, read by the slope check's gauge (one spacing): no column
+  // exceeds the slack, at repose 32 deg; the same bed with a 3-layer cliff exceeds it.
+  const double t = std::tan(32.0 * std::numbers::pi / 180.0);
+  const double slack = coupling::slump_slack(l0, t);
+  // The gauge splits a one-layer step into rises of sqrt(1.25) - 0.5 = 0.618 and 0.382
+  // spacings; at 32 deg that is within l0 tan(phi) = 0.625 l0, so only the margin remains.
+  EXPECT_NEAR(slack, l0 * (std::max(std::sqrt(1.25) - 0.5 - t, 0.0) + 0.05), 1e-15);
+  EXPECT_NEAR(coupling::slump_slack(l0, std::tan(20.0 * std::numbers::pi / 180.0)),
+              l0 * (std::sqrt(1.25) - 0.5 - std::tan(20.0 * std::numbers::pi / 180.0) + 0.05), 1e-15);
+  Bed b(24, 8);
+  for (int i = 0; i < 24; ++i)
+    for (int j = 0; j < i / 4; ++j) b.pick(i, j);  // column i lowered by floor(i/4) layers
+  coupling::SandSurfaceParams gauge;
+  gauge.gauge_radius = coupling::kSlumpGauge;
+  const auto z = b.surface(gauge);
+  const auto x = columns(24);
+  for (std::size_t c = 0; c < x.size(); ++c)
+    EXPECT_LE(coupling::slump_excess(x, z, c, t, coupling::kSlumpWindow * l0), slack) << "column " << c;
+  Bed cliff(24, 8);
+  for (int i = 12; i < 24; ++i)
+    for (int j = 0; j < 3; ++j) cliff.pick(i, j);
+  const auto zc = cliff.surface(gauge);
+  // The cliff's crest stands 3 layers above the column two along, whose cone rises 2 l0 tan(phi).
+  EXPECT_NEAR(coupling::slump_excess(x, zc, 11, t, coupling::kSlumpWindow * l0), 3 * l0 - 2 * l0 * t, 1e-12);
 }

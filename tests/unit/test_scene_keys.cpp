@@ -38,6 +38,7 @@ struct Structs {
     (void)fluid::make_pressure_solver(c.fluid.solver);
     c.erosion.validate();
     c.sand.validate();
+    c.slump.validate();
     c.grains.validate();
     box.upper = sediment::Vec<2>(1.0, 1.0);
     dry.boxes = {box};
@@ -121,6 +122,11 @@ const std::vector<Field>& fields() {
     field("erosion.impact_difference", [](Structs& s) -> auto& { return s.c.erosion.impact_difference; }, false),
     field("erosion.full_window", [](Structs& s) -> auto& { return s.c.erosion.full_window; }, false),
     field("erosion.release_velocity", [](Structs& s) -> auto& { return s.c.erosion.release; }, false),
+    field("erosion.normal", [](Structs& s) -> auto& { return s.c.erosion.normal; }, false),
+    field("erosion.slump", [](Structs& s) -> auto& { return s.c.slump.enabled; }, false),
+    field("erosion.repose_angle", [](Structs& s) -> auto& { return s.c.slump.repose_deg; }),
+    field("erosion.slump_interval", [](Structs& s) -> auto& { return s.c.slump.interval; }),
+    field("erosion.slump_speed", [](Structs& s) -> auto& { return s.c.slump.speed; }),
     field("bed_profile.rest_speed", [](Structs& s) -> auto& { return s.c.sand.rest_speed; }),
     field("bed_profile.gauge_radius", [](Structs& s) -> auto& { return s.c.sand.gauge_radius; }),
     field("probe[].origin", [](Structs& s) -> auto& { return s.probe.origin; }, false),
@@ -183,7 +189,8 @@ TEST(scene_keys, every_field_names_a_key_of_the_table) {
 TEST(scene_keys, struct_defaults_are_the_table_defaults) {
   // Keys whose values are names (enums, flags by word): compared below, through a case.
   const std::set<std::string_view> named{"fluid.store_order", "solver.type", "wall[].fluid_side", "sediment.mode",
-                                         "erosion.shear_speed", "erosion.impact_difference", "erosion.release_velocity"};
+                                         "erosion.shear_speed", "erosion.impact_difference", "erosion.release_velocity",
+                                         "erosion.normal"};
   for (const auto& f : fields()) {
     const KeySpec* k = scene::find_key(f.key);
     ASSERT_NE(k, nullptr) << f.key;
@@ -205,6 +212,7 @@ TEST(scene_keys, struct_defaults_are_the_table_defaults) {
   EXPECT_EQ(c.erosion.shear_absolute, s.c.erosion.shear_absolute);
   EXPECT_EQ(c.erosion.impact_difference, s.c.erosion.impact_difference);
   EXPECT_EQ(c.erosion.release, s.c.erosion.release);
+  EXPECT_EQ(c.erosion.normal, s.c.erosion.normal);
   // The preset keys: the paper preset is the Scheme struct's defaults.
   EXPECT_EQ(c.scheme, "paper");
   EXPECT_EQ(c.fluid.scheme.gradient, fluid::Scheme{}.gradient);

@@ -21,11 +21,13 @@ enum class ImpactDifference {
   Step,    // literal: running mean now minus running mean one MPS step earlier
 };
 enum class ReleaseVelocity { Rest, Flow };  // velocity a picked particle starts with
+enum class BedNormal { Up, Water };         // erosion.normal
 // The case file's words (erosion.impact_difference, .release_velocity, .shear_speed).
 inline constexpr std::array kImpactDifferenceNames{core::Named{ImpactDifference::Window, "window"},
                                                    core::Named{ImpactDifference::Step, "step"}};
 inline constexpr std::array kReleaseVelocityNames{core::Named{ReleaseVelocity::Rest, "rest"},
                                                   core::Named{ReleaseVelocity::Flow, "flow"}};
+inline constexpr std::array kBedNormalNames{core::Named{BedNormal::Up, "up"}, core::Named{BedNormal::Water, "water"}};
 inline constexpr std::array kShearSpeedNames{core::Named{true, "absolute"}, core::Named{false, "signed"}};  // shear_absolute
 
 struct ErosionParams {
@@ -40,6 +42,9 @@ struct ErosionParams {
   ImpactDifference impact_difference = ImpactDifference::Window;
   bool full_window = true;      // a rule needs its whole averaging window sampled since exposure
   ReleaseVelocity release = ReleaseVelocity::Rest;
+  // The outward normal of the slope fit: up (the paper: always the upward one, wrong on
+  // vertical and overhanging faces) or water (the side away from the bed particles around).
+  BedNormal normal = BedNormal::Water;
   void validate() const;        // throws std::invalid_argument naming the key
 };
 
@@ -74,6 +79,7 @@ double ring_mean(std::span<const double> ring, long count, int n, int skip_newes
 struct ErosionReport {
   int picked_shear = 0;   // this step, by rule (9)
   int picked_impact = 0;  // this step, by rule (11) alone
+  int picked_slump = 0;   // this step, released by the slope check (slump.hpp)
   int exposed = 0;        // dummies turned into surface particles by (13)
 };
 
@@ -91,6 +97,13 @@ class ErosionModel {
   // updates the averages and applies (9), (11), (13) to `p`. Picked particles become
   // Sediment and lose flag::movable_bed; they never return.
   ErosionReport apply(fluid::Particles<2>& p, const fluid::NeighbourList& list);
+
+  // Releases the bed particle of `slot` (a surface particle still in the bed) as a pick does:
+  // it becomes Sediment with the given velocity and leaves the bed, and the dummies within
+  // r_e d of it are exposed (13). Call locate(p) before the slots' indices are read again.
+  void release(fluid::Particles<2>& p, int slot, const Vec2& velocity, ErosionReport& rep);
+  // Finds the bed's particles in the current store (MovableBed::locate).
+  void locate(const fluid::Particles<2>& p) { bed_.locate(p); }
 
   // ---- dem mode (resettlement) -----------------------------------------------------------
   // A slot for a released grain that was never bed (so that it can join the bed later).

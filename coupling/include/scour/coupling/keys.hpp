@@ -21,6 +21,9 @@ inline constexpr core::Param erosion_impact_steps{"erosion.impact_steps", "-", c
 inline constexpr core::Param erosion_re_velocity{"erosion.re_velocity", "spacing", core::closed(1, 5)};
 inline constexpr core::Param erosion_re_slope{"erosion.re_slope", "spacing", core::closed(1, 5)};
 inline constexpr core::Param erosion_re_expose{"erosion.re_expose", "spacing", core::closed(1, 5)};
+inline constexpr core::Param erosion_repose_angle{"erosion.repose_angle", "deg", core::open(0, 90)};
+inline constexpr core::Param erosion_slump_interval{"erosion.slump_interval", "s", core::above(0)};
+inline constexpr core::Param erosion_slump_speed{"erosion.slump_speed", "m/s", core::closed(0, 10)};
 inline constexpr core::Param bed_profile_rest_speed{"bed_profile.rest_speed", "m/s", core::at_least(0)};
 inline constexpr core::Param bed_profile_gauge_radius{"bed_profile.gauge_radius", "spacing", core::closed(0, 5)};
 inline constexpr core::Param inflow_buffer{"inflow[].buffer", "spacing", core::closed(1, 20)};

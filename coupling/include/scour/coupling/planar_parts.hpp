@@ -6,6 +6,7 @@
 // asks for one) and its phases do nothing.
 #include "scour/coupling/boundaries.hpp"
 #include "scour/coupling/erosion.hpp"
+#include "scour/coupling/slump.hpp"
 #include "scour/coupling/grain_phase.hpp"
 #include "scour/coupling/probes.hpp"
 #include "scour/core/names.hpp"
@@ -39,6 +40,7 @@ struct SimulationConfig {
   GrainParams grains;  // dem mode only
   std::vector<Vec2> reference_bed;  // polyline for scour_depth; empty: the initial bed
   SandSurfaceParams sand;           // the sand surface the scour probes measure
+  SlumpParams slump;                // slope failure of the bed
   std::vector<InflowSpec> inflows;  // 2D only
   std::vector<OutflowSpec> outflows;  // 2D only
   double time_end = 0;  // s; > 0: storage for every particle the inflows will add is reserved
@@ -47,6 +49,7 @@ struct SimulationConfig {
 // Restart state of the 2D parts (empty in 3D).
 struct PlanarState {
   std::optional<ErosionModel::State> erosion;  // with a movable bed
+  SlopeFailure::State slump;                   // with a movable bed
   std::vector<double> z_bed;                   // bed profile (with a movable bed)
   std::vector<double> inflow_last_column;      // per inflow
   std::optional<GrainPhase::State> grains;     // dem mode
@@ -88,6 +91,7 @@ class PlanarParts<2> {
   // A bed probe (scour_depth, bed_volume) on the current bed; 0 without a movable bed.
   double bed_probe(const ProbeSpec& pr, const fluid::Particles<2>& p) const;
   const ErosionModel* erosion() const { return erosion_.get(); }
+  long total_slumped() const { return slump_.total(); }
   std::span<const double> bed_z() const { return z_bed_; }
   std::span<const double> bed_reference() const { return z_ref_; }
   // The sand surface of the current state (computed when first asked after a step).
@@ -105,6 +109,7 @@ class PlanarParts<2> {
   bool erosion_enabled_;
   double erosion_start_;
   std::unique_ptr<ErosionModel> erosion_;
+  SlopeFailure slump_;
   std::vector<double> z_bed_, z_ref_;
   SandSurfaceParams sand_;
   std::vector<double> z_sand_ref_;
@@ -136,6 +141,7 @@ class PlanarParts<3> {
   double outflow_level(double) const { return 0.0; }
   double bed_probe(const ProbeSpec&, const fluid::Particles<3>&) const { return 0.0; }
   const ErosionModel* erosion() const { return nullptr; }
+  long total_slumped() const { return 0; }
   std::span<const double> bed_z() const { return {}; }
   std::span<const double> bed_reference() const { return {}; }
   std::span<const double> sand_z(const fluid::Particles<3>&) const { return {}; }

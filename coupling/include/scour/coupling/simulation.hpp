@@ -81,6 +81,7 @@ class Simulation {
   const GrainPhase* grains() const { return planar_.grains(); }
   const GrainReport& last_grains() const { return planar_.last_grains(); }
   long total_resettled() const { return planar_.total_resettled(); }
+  long total_slumped() const { return planar_.total_slumped(); }  // bed particles released by the slope check
 
   // Restart (coupling/checkpoint.hpp reads and writes these). set_state takes a state of this
   // case's shape; it throws std::invalid_argument for a solver or DEM memory that does not fit.

@@ -125,6 +125,7 @@ struct Case {
   coupling::ErosionParams erosion;
   std::vector<Vec3> reference_bed;  // bed_profile.reference; empty: the initial bed
   coupling::SandSurfaceParams sand;  // bed_profile.rest_speed, .gauge_radius
+  coupling::SlumpParams slump;       // erosion.slump, .repose_angle, .slump_interval
   std::vector<coupling::InflowSpec> inflows;    // [[inflow]] (2D)
   std::vector<coupling::OutflowSpec> outflows;  // [[outflow]] (2D)
   std::vector<ProbeSpec> probes;

@@ -1,0 +1,91 @@
+#include "scour/coupling/slump.hpp"
+
+#include "scour/coupling/keys.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace scour::coupling {
+
+void SlumpParams::validate() const {
+  core::require(key::erosion_repose_angle, repose_deg);
+  core::require(key::erosion_slump_interval, interval);
+  core::require(key::erosion_slump_speed, speed);
+}
+
+double slump_excess(std::span<const double> x, std::span<const double> z, std::size_t c, double tan_phi,
+                    double window, int* downhill) {
+  double cone = std::numeric_limits<double>::infinity();
+  int side = 0;
+  const double w = window * (1 + 1e-9);
+  for (std::size_t k = c; k-- > 0 && x[c] - x[k] <= w;)
+    if (const double h = z[k] + (x[c] - x[k]) * tan_phi; h < cone) cone = h, side = -1;
+  for (std::size_t k = c + 1; k < x.size() && x[k] - x[c] <= w; ++k)
+    if (const double h = z[k] + (x[k] - x[c]) * tan_phi; h < cone) cone = h, side = 1;
+  if (downhill) *downhill = side;
+  return z[c] - cone;
+}
+
+double slump_slack(double spacing, double tan_phi) {
+  const double step = std::sqrt(1.5 * 1.5 - 1.0) - 0.5;  // a one-layer step's larger half, as the gauge reads it
+  return spacing * (std::max(step - tan_phi, 0.0) + 0.05);
+}
+
+namespace {
+// Resting sediment on top of bed particle i (centred above it within 0.75 spacings, its
+// centre more than half a spacing higher): then it is that sediment that would slide, and
+// the bed under it is covered.
+bool buried(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std::size_t i, double l0,
+            double rest_speed) {
+  for (int j : list.of(i)) {
+    const auto k = static_cast<std::size_t>(j);
+    if (p.kind[k] != fluid::Kind::Sediment || p.velocity[k].norm() >= rest_speed) continue;
+    const Vec2 d = p.position[k] - p.position[i];
+    if (d[1] > 0.5 * l0 && d[1] < 1.5 * l0 && std::abs(d[0]) < 0.75 * l0) return true;
+  }
+  return false;
+}
+}  // namespace
+
+int SlopeFailure::apply(fluid::Particles<2>& p, ErosionModel& erosion, const fluid::NeighbourList& list,
+                        const SandSurfaceParams& sand, double time, ErosionReport& rep) {
+  if (!s_.enabled || erosion.empty() || time < next_) return 0;
+  next_ = time + s_.interval;
+  const MovableBed& bed = erosion.bed();
+  const auto x = bed.column_x();
+  SandSurfaceParams top = sand;
+  top.gauge_radius = kSlumpGauge;
+  sand_surface(bed, p, top, z_);
+  erosion.locate(p);
+
+  // The highest surface particle of each column.
+  top_.assign(x.size(), -1);
+  for (std::size_t s = 0; s < bed.slots(); ++s) {
+    const int i = bed.index(static_cast<int>(s));
+    if (i < 0 || p.kind[static_cast<std::size_t>(i)] != fluid::Kind::WallSurface) continue;
+    auto& t = top_[static_cast<std::size_t>(bed.column(static_cast<int>(s)))];
+    if (t < 0 || bed.position(static_cast<int>(s))[1] > bed.position(t)[1]) t = static_cast<int>(s);
+  }
+
+  const double tan_phi = std::tan(s_.repose_deg * std::numbers::pi / 180.0);
+  const double slack = slump_slack(l0_, tan_phi);
+  std::vector<std::pair<int, int>> failing;  // slot, downhill side
+  for (std::size_t c = 0; c < x.size(); ++c) {
+    const int s = top_[c];
+    int side = 0;
+    if (s < 0 || slump_excess(x, z_, c, tan_phi, kSlumpWindow * l0_, &side) <= slack) continue;
+    if (buried(p, list, static_cast<std::size_t>(bed.index(s)), l0_, sand.rest_speed)) continue;
+    failing.emplace_back(s, side);
+  }
+  // Towards the low side, level: a kick along the slope would drive a crest grain into the
+  // grain below it, a level one rolls it over that grain's top.
+  for (auto [s, side] : failing) erosion.release(p, s, Vec2(side * s_.speed, 0.0), rep);
+  if (!failing.empty()) erosion.locate(p);
+  rep.picked_slump += static_cast<int>(failing.size());
+  total_ += static_cast<long>(failing.size());
+  return static_cast<int>(failing.size());
+}
+
+}  // namespace scour::coupling

@@ -1,0 +1,152 @@
+// The slope check (slump.hpp, docs/theory.md "Slopes that slump") on cases/slumping_hole.toml:
+// a pre-dug hole with 60 degree flanks in still water relaxes in both modes, and the same hole
+// with 20 degree flanks, below the angle of repose, never moves.
+#include "../support/run_scour.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+using namespace scour::testing;
+
+namespace {
+
+constexpr double kRepose = 32.0;  // deg, the case's erosion.repose_angle
+
+// bed.csv as (x, z) rows of one column (z_bed or z_sand), per time.
+std::map<double, std::vector<std::pair<double, double>>> read_profiles(const fs::path& file, bool sand) {
+  std::map<double, std::vector<std::pair<double, double>>> by_time;
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "time,x,z_bed,z_sand");
+  while (std::getline(in, line)) {
+    double t, x, zb, zs;
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &zb, &zs) == 4) by_time[t].emplace_back(x, sand ? zs : zb);
+  }
+  return by_time;
+}
+
+// Angle (deg) of the least-squares line through the points of one flank (x below or above
+// x_mid) whose height lies between 20 % and 80 % of the way from the hole's floor to the
+// level bed.
+double flank_deg(const std::vector<std::pair<double, double>>& p, double x_mid, bool left, double floor, double top) {
+  const double lo = floor + 0.2 * (top - floor), hi = top - 0.2 * (top - floor);
+  double n = 0, mx = 0, mz = 0;
+  for (const auto& [x, z] : p)
+    if ((x < x_mid) == left && z >= lo && z <= hi) n += 1, mx += x, mz += z;
+  if (n < 2) return std::nan("");
+  mx /= n, mz /= n;
+  double sxz = 0, sxx = 0;
+  for (const auto& [x, z] : p)
+    if ((x < x_mid) == left && z >= lo && z <= hi) sxz += (x - mx) * (z - mz), sxx += (x - mx) * (x - mx);
+  return std::atan(std::abs(sxz / sxx)) * 180.0 / std::numbers::pi;
+}
+
+// cases/slumping_hole.toml with its hole's flanks at `deg` degrees instead of 60 (the water
+// boxes between the flanks follow); written to dir.
+fs::path hole_case(const fs::path& dir, double deg) {
+  fs::create_directories(dir);
+  std::ifstream in(case_file("slumping_hole.toml"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text = text.substr(0, text.find("[[bed]]"));  // the header, time, particles and tank
+  const double top = 0.12, floor = 0.04, run = (top - floor) / std::tan(deg * std::numbers::pi / 180.0);
+  const double xl = 0.35 - 0.15 - (deg < 45 ? 0.1 : 0.0), xr = 0.7 - xl;  // wider at the rim for gentle flanks
+  std::ostringstream o;
+  o << text << "[[bed]]\nsurface = [[0.0, 0.12], [" << xl << ", 0.12], [" << xl + run << ", 0.04], [" << xr - run
+    << ", 0.04], [" << xr << ", 0.12], [0.7, 0.12]]\nbase = 0.0\n[bed_profile]\nreference = [[0.0, 0.12], [0.7, 0.12]]\n"
+    << "[[water]]\nmin = [0.0, 0.12]\nmax = [0.7, 0.22]\n";
+  for (int j = 0; j < 8; ++j) {  // one water box per layer, clear of the flanks
+    const double z0 = floor + 0.01 * j;
+    const double a = std::ceil((xl + (top - z0) / std::tan(deg * std::numbers::pi / 180.0)) / 0.01 - 1e-9) * 0.01;
+    const double b = std::floor((xr - (top - z0) / std::tan(deg * std::numbers::pi / 180.0)) / 0.01 + 1e-9) * 0.01;
+    o << "[[water]]\nmin = [" << a << ", " << z0 << "]\nmax = [" << b << ", " << z0 + 0.01 << "]\n";
+  }
+  o << "[sediment]\nmode = \"dem\"\n[erosion]\nslump = true\nrepose_angle = " << kRepose
+    << "\n[output]\nsnapshot_interval = 0.1\nseries_interval = 0.01\n";
+  const fs::path file = dir / "hole.toml";
+  std::ofstream(file) << o.str();
+  return file;
+}
+
+struct HoleRun {
+  Series s;
+  std::map<double, std::vector<std::pair<double, double>>> sand, bed;
+};
+
+HoleRun run_hole(const fs::path& file, const std::string& mode, const std::string& tag, double end) {
+  const fs::path out = scratch("slump_" + tag);
+  char args[96];
+  std::snprintf(args, sizeof args, " --quiet --threads 1 --set time.end=%g --set sediment.mode=%s", end, mode.c_str());
+  const Result r = run_scour("run " + file.string() + args + " --out " + out.string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  HoleRun run;
+  run.s = read_series(out / "series.csv");
+  run.sand = read_profiles(out / "bed.csv", true);
+  run.bed = read_profiles(out / "bed.csv", false);
+  return run;
+}
+
+}  // namespace
+
+TEST(validation_slump, sixty_degree_flanks_relax_in_both_modes) {
+  for (const std::string mode : {"dem", "pickup"}) {
+    SCOPED_TRACE(mode);
+    const HoleRun r = run_hole(case_file("slumping_hole.toml"), mode, "60_" + mode, 3.0);
+    ASSERT_GT(r.s.rows(), 10u);
+    const auto& s = r.s;
+    EXPECT_GT(s["n_pick_slump"].back(), 20.0) << "the slope check releases the flanks";
+    // Still water: only the slope check moves the bed in dem mode; in pickup mode the heavy
+    // liquid that slumps into the hole stirs a little flow of its own.
+    if (mode == "dem") EXPECT_EQ(s["n_pick_shear"].back() + s["n_pick_impact"].back(), 0.0);
+    else EXPECT_LE(s["n_pick_shear"].back() + s["n_pick_impact"].back(), 0.05 * s["n_pick_slump"].back());
+    for (std::size_t i = 0; i < s.rows(); ++i)
+      ASSERT_EQ(s["n_bed"][i] + s["n_sediment"][i] + s["n_removed"][i], s["n_bed"][0] + s["n_sediment"][0]);
+    const auto& first = r.sand.begin()->second;
+    const auto& last = r.sand.rbegin()->second;
+    const double a0 = flank_deg(first, 0.35, true, 0.04, 0.12), b0 = flank_deg(first, 0.35, false, 0.04, 0.12);
+    EXPECT_GT(std::min(a0, b0), 50.0) << "the hole starts steep (a 60 deg polyline on the lattice)";
+    // The final flanks: measured between the final floor (the deposit) and the level bed.
+    double floor = 1e9;
+    for (const auto& [x, z] : last)
+      if (std::abs(x - 0.35) < 0.1) floor = std::min(floor, z);
+    const double a = flank_deg(last, 0.35, true, floor, 0.12), b = flank_deg(last, 0.35, false, floor, 0.12);
+    std::printf("%s: %g releases by the slope check; flanks %.1f / %.1f deg at t = 0, %.1f / %.1f deg at the end "
+                "(floor %.3f m, repose %.0f deg)\n",
+                mode.c_str(), s["n_pick_slump"].back(), a0, b0, a, b, floor, kRepose);
+    EXPECT_LE(a, kRepose + 5) << "left flank steeper than repose + 5 deg";
+    EXPECT_LE(b, kRepose + 5) << "right flank steeper than repose + 5 deg";
+    // dem: the rims retreat, the far ends of the tank never move. pickup: the released
+    // particles are a heavy liquid that holds no slope; it spreads over the floor and the
+    // flanks keep failing above it until the deposit has filled the hole (in this tank, up to
+    // its ends).
+    if (mode == "dem") {
+      EXPECT_NEAR(last.front().second, 0.12, 1e-9);
+      EXPECT_NEAR(last.back().second, 0.12, 1e-9);
+    }
+  }
+}
+
+TEST(validation_slump, twenty_degree_flanks_never_move) {
+  const fs::path file = hole_case(scratch("slump_case20"), 20.0);
+  for (const std::string mode : {"dem", "pickup"}) {
+    SCOPED_TRACE(mode);
+    const HoleRun r = run_hole(file, mode, "20_" + mode, 1.0);
+    ASSERT_GT(r.s.rows(), 10u);
+    EXPECT_EQ(r.s["n_pick_slump"].back(), 0.0);
+    EXPECT_EQ(r.s["n_pick_shear"].back() + r.s["n_pick_impact"].back(), 0.0);
+    const auto& first = r.bed.begin()->second;
+    for (const auto& [t, p] : r.bed) {
+      ASSERT_EQ(p.size(), first.size());
+      for (std::size_t k = 0; k < p.size(); ++k) ASSERT_EQ(p[k].second, first[k].second) << "t = " << t << ", x = " << p[k].first;
+    }
+    const double a = flank_deg(first, 0.35, true, 0.04, 0.12);
+    EXPECT_NEAR(a, 20.0, 3.0) << "the lattice reads the polyline's angle";
+  }
+}
