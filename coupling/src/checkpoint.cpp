@@ -92,6 +92,12 @@ void save_erosion(io::Archive& a, const std::string& prefix, const ErosionModel:
   a.put(prefix + "ring_u", s.ring_u);
   a.put(prefix + "ring_v", s.ring_v);
   a.put_int<long>(prefix + "samples", s.samples);
+  // Time mode's sample clock and the values it interpolates from (written in steps mode too).
+  a.put_int(prefix + "next_sample", s.next_sample);
+  a.put(prefix + "last_time", s.last_time);
+  a.put(prefix + "last_u", s.last_u);
+  a.put(prefix + "last_v", s.last_v);
+  a.put_int<std::uint8_t>(prefix + "has_last", s.has_last);
   a.put(prefix + "theta", s.theta);
   put_rows(a, prefix + "flow", s.flow);
   a.put_int(prefix + "slopes_dirty", s.slopes_dirty ? 1 : 0);
@@ -110,6 +116,14 @@ void restore_erosion(const io::Archive& a, const std::string& prefix, std::size_
   s.ring_u.assign(ru.begin(), ru.end());
   s.ring_v.assign(rv.begin(), rv.end());
   a.get_int(prefix + "samples", s.samples, static_cast<long>(n));
+  // Checkpoints written before the windows had a clock were of steps mode, which needs none.
+  if (a.i64.count(prefix + "next_sample")) {
+    s.next_sample = a.integer(prefix + "next_sample");
+    s.last_time = finite_at(a, prefix + "last_time", 1)[0];
+    get_doubles(a, prefix + "last_u", n, s.last_u);
+    get_doubles(a, prefix + "last_v", n, s.last_v);
+    a.get_int(prefix + "has_last", s.has_last, static_cast<long>(n));
+  }
   const auto& th = a.f64_at(prefix + "theta", n);
   s.theta.assign(th.begin(), th.end());
   const auto& fl = a.f64_at(prefix + "flow", 2 * n);

@@ -30,9 +30,21 @@ void ErosionParams::validate() const {
   require(key::erosion_impact_velocity, v_bcr);
   require(key::erosion_shear_steps, shear_steps);
   require(key::erosion_impact_steps, impact_steps);
+  require(key::erosion_shear_window, shear_window);
+  require(key::erosion_impact_window, impact_window);
+  require(key::erosion_sample_interval, sample_interval);
   require(key::erosion_re_velocity, re_velocity);
   require(key::erosion_re_slope, re_slope);
   require(key::erosion_re_expose, re_expose);
+}
+
+// A window of span T holds the samples at t - T, ..., t (T / tau + 1 of them, T rounded to
+// whole intervals), as N_k + 1 steps span N_k Δt. The ranges keep this at most 1e6 + 1.
+int ErosionParams::shear_samples() const {
+  return window == WindowMode::Steps ? shear_steps + 1 : static_cast<int>(std::lround(shear_window / sample_interval)) + 1;
+}
+int ErosionParams::impact_samples() const {
+  return window == WindowMode::Steps ? impact_steps + 1 : static_cast<int>(std::lround(impact_window / sample_interval)) + 1;
 }
 
 double local_bed_slope(std::span<const Vec2> pts) {
@@ -83,8 +95,11 @@ ErosionModel::ErosionModel(const ErosionParams& e, double spacing, const fluid::
     : e_(e), l0_(spacing) {
   e_.validate();
   bed_ = MovableBed(p, spacing, std::max(e_.re_slope, e_.re_expose) * spacing);
-  cap_u_ = e_.shear_steps + 1;
-  cap_v_ = 2 * (e_.impact_steps + 1);  // the window and the one before it, eq. (11)
+  nu_ = e_.shear_samples();
+  nv_ = e_.impact_samples();
+  skip_ = e_.impact_difference == ImpactDifference::Window ? nv_ : 1;
+  cap_u_ = nu_;
+  cap_v_ = 2 * nv_;  // the window and the one before it, eq. (11)
   resize_slots();
 }
 
@@ -97,6 +112,30 @@ void ErosionModel::resize_slots() {
   theta_.resize(n, 0.0);
   flow_.resize(n, Vec2::Zero());
   pick_.resize(n, Pick::None);
+  last_u_.resize(n, 0.0);
+  last_v_.resize(n, 0.0);
+  has_last_.resize(n, 0);
+}
+
+void ErosionModel::forget(std::size_t s) {
+  samples_[s] = 0;
+  has_last_[s] = 0;
+}
+
+ErosionModel::Pick ErosionModel::sample(std::size_t s, double u_b, double v_b) {
+  const long c = samples_[s];
+  const std::span<double> ru(ring_u_.data() + s * static_cast<std::size_t>(cap_u_), static_cast<std::size_t>(cap_u_));
+  const std::span<double> rv(ring_v_.data() + s * static_cast<std::size_t>(cap_v_), static_cast<std::size_t>(cap_v_));
+  ru[static_cast<std::size_t>(c % cap_u_)] = u_b;
+  rv[static_cast<std::size_t>(c % cap_v_)] = v_b;
+  const long count = c + 1;
+  samples_[s] = count;
+
+  // Eq. (10), causal window: the mean of the last nu_ (nv_) samples.
+  const bool shear = (!e_.full_window || count >= nu_) && shear_pickup(ring_mean(ru, count, nu_), e_);
+  const bool impact = count > skip_ && (!e_.full_window || count >= skip_ + nv_) &&
+                      impact_pickup(ring_mean(rv, count, nv_), ring_mean(rv, count, nv_, skip_), e_);
+  return shear ? Pick::Shear : impact ? Pick::Impact : Pick::None;
 }
 
 void ErosionModel::update_slopes(const fluid::Particles<2>& p) {
@@ -120,7 +159,7 @@ void ErosionModel::update_slopes(const fluid::Particles<2>& p) {
   slopes_dirty_ = false;
 }
 
-ErosionReport ErosionModel::apply(fluid::Particles<2>& p, const fluid::NeighbourList& list) {
+ErosionReport ErosionModel::apply(fluid::Particles<2>& p, const fluid::NeighbourList& list, double time, double dt) {
   ErosionReport rep;
   if (bed_.empty()) return rep;
   const auto threads = static_cast<std::size_t>(omp_get_max_threads());
@@ -131,9 +170,26 @@ ErosionReport ErosionModel::apply(fluid::Particles<2>& p, const fluid::Neighbour
   bed_.locate(p);
   if (slopes_dirty_) update_slopes(p);
 
+  // Time mode: this step samples at k tau for k = first .. first + taken - 1, the sample times
+  // in (t0, time] (a sample time within round-off of the step's end, 1e-9 tau, is this step's:
+  // the simulation's time is a sum of steps). A call that does not continue the last one (the
+  // first, or after calls were skipped) starts the clock afresh at t0 and holds every slot's
+  // value.
+  const bool timed = e_.window == WindowMode::Time;
+  const double tau = e_.sample_interval, t0 = time - dt, eps = 1e-9 * tau;
+  long first = 0, taken = 0;
+  bool continues = false;
+  if (timed) {
+    continues = next_sample_ >= 0 && std::abs(t0 - last_time_) <= eps;
+    first = continues ? next_sample_ : std::max(0L, static_cast<long>(std::floor(t0 / tau)));
+    if (!continues)
+      while (static_cast<double>(first) * tau <= t0 + eps) ++first;  // the first sample time after t0
+    long last = first - 1;
+    while (static_cast<double>(last + 1) * tau <= time + eps) ++last;
+    taken = last - first + 1;
+  }
+
   const double rv2 = e_.re_velocity * e_.re_velocity * l0_ * l0_;
-  const int nu = e_.shear_steps + 1, nv = e_.impact_steps + 1;
-  const int skip = e_.impact_difference == ImpactDifference::Window ? nv : 1;
   const auto n = static_cast<std::ptrdiff_t>(bed_.slots());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t ss = 0; ss < n; ++ss) {
@@ -155,19 +211,26 @@ ErosionReport ErosionModel::apply(fluid::Particles<2>& p, const fluid::Neighbour
     for (const auto& v : u) mean += v;
     flow_[s] = u.empty() ? mean : Vec2(mean / static_cast<double>(u.size()));
 
-    const long c = samples_[s];
-    const std::span<double> ru(ring_u_.data() + s * static_cast<std::size_t>(cap_u_), static_cast<std::size_t>(cap_u_));
-    const std::span<double> rv(ring_v_.data() + s * static_cast<std::size_t>(cap_v_), static_cast<std::size_t>(cap_v_));
-    ru[static_cast<std::size_t>(c % cap_u_)] = nb.u_b;
-    rv[static_cast<std::size_t>(c % cap_v_)] = nb.v_b;
-    const long count = c + 1;
-    samples_[s] = count;
-
-    // Eq. (10), causal window: the mean of the last N_k + 1 samples.
-    const bool shear = (!e_.full_window || count >= nu) && shear_pickup(ring_mean(ru, count, nu), e_);
-    const bool impact = count > skip && (!e_.full_window || count >= skip + nv) &&
-                        impact_pickup(ring_mean(rv, count, nv), ring_mean(rv, count, nv, skip), e_);
-    pick_[s] = shear ? Pick::Shear : impact ? Pick::Impact : Pick::None;
+    if (!timed) {
+      pick_[s] = sample(s, nb.u_b, nb.v_b);
+      continue;
+    }
+    // The value at sample time tk: linear between (t0, last) and (time, now); exactly now at
+    // tk = time.
+    const bool interpolate = continues && has_last_[s];
+    for (long k = first; k < first + taken && pick_[s] == Pick::None; ++k) {
+      const double w = interpolate ? std::min(1.0, (time - static_cast<double>(k) * tau) / dt) : 0.0;  // of last
+      const double ub = w > 0 ? nb.u_b + w * (last_u_[s] - nb.u_b) : nb.u_b;
+      const double vb = w > 0 ? nb.v_b + w * (last_v_[s] - nb.v_b) : nb.v_b;
+      pick_[s] = sample(s, ub, vb);
+    }
+    last_u_[s] = nb.u_b;
+    last_v_[s] = nb.v_b;
+    has_last_[s] = 1;
+  }
+  if (timed) {
+    next_sample_ = first + taken;
+    last_time_ = time;
   }
 
   for (std::size_t s = 0; s < pick_.size(); ++s) {
@@ -203,7 +266,7 @@ int ErosionModel::resettle(fluid::Particles<2>& p, std::size_t i, const fluid::N
     if (t >= 0) near_.push_back(t);
   }
   bed_.move_slot(s, p.position[i], near_, std::max(e_.re_slope, e_.re_expose) * l0_);
-  samples_[static_cast<std::size_t>(s)] = 0;
+  forget(static_cast<std::size_t>(s));
   slopes_dirty_ = true;
 
   // Cover check of the bed surface particles around the new one (eq. 5 over fixed particles).
@@ -255,19 +318,25 @@ void ErosionModel::expose(fluid::Particles<2>& p, int slot, ErosionReport& rep) 
     if (j < 0 || p.kind[static_cast<std::size_t>(j)] != fluid::Kind::Dummy) continue;
     if ((bed_.position(t) - bed_.position(slot)).squaredNorm() > r2) continue;
     p.kind[static_cast<std::size_t>(j)] = fluid::Kind::WallSurface;
-    samples_[static_cast<std::size_t>(t)] = 0;
+    forget(static_cast<std::size_t>(t));
     ++rep.exposed;
   }
 }
 
 ErosionModel::State ErosionModel::state() const {
-  return {ring_u_, ring_v_, samples_, theta_, flow_, slopes_dirty_, total_shear_, total_impact_, bed_.state()};
+  return {ring_u_,  ring_v_, samples_, next_sample_,  last_time_,    last_u_,       last_v_,
+          has_last_, theta_, flow_,    slopes_dirty_, total_shear_, total_impact_, bed_.state()};
 }
 
 void ErosionModel::set_state(State s) {
   std::copy(s.ring_u.begin(), s.ring_u.end(), ring_u_.begin());
   std::copy(s.ring_v.begin(), s.ring_v.end(), ring_v_.begin());
   samples_.assign(s.samples.begin(), s.samples.end());
+  next_sample_ = s.next_sample;
+  last_time_ = s.last_time;
+  std::copy(s.last_u.begin(), s.last_u.end(), last_u_.begin());
+  std::copy(s.last_v.begin(), s.last_v.end(), last_v_.begin());
+  std::copy(s.has_last.begin(), s.has_last.end(), has_last_.begin());
   std::copy(s.theta.begin(), s.theta.end(), theta_.begin());
   std::copy(s.flow.begin(), s.flow.end(), flow_.begin());
   slopes_dirty_ = s.slopes_dirty;

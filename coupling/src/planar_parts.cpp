@@ -46,11 +46,11 @@ PlanarParts<3>::PlanarParts(const SimulationConfig& cfg, const fluid::Particles<
   if (cfg.sediment_mode == SedimentMode::Dem) throw std::invalid_argument("sediment.mode = dem is 2D only");
 }
 
-void PlanarParts<2>::erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid, double time) {
+void PlanarParts<2>::erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid, double time, double dt) {
   last_erosion_ = {};
   if (!erosion_ || !erosion_enabled_ || time < erosion_start_) return;
   if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
-  last_erosion_ = erosion_->apply(p, fluid.grid().list());
+  last_erosion_ = erosion_->apply(p, fluid.grid().list(), time, dt);
   if (last_erosion_.picked_shear + last_erosion_.picked_impact > 0) bed_profile(erosion_->bed(), p, z_bed_);
 }
 

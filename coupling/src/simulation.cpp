@@ -45,7 +45,7 @@ fluid::StepReport Simulation<D>::step(double t_stop) {
     ++steps_;
     {  // erosion on the movable bed (eqs. 6-13), on the fluid's neighbour list
       fluid::ScopedTimer timer(erosion_seconds_);
-      planar_.erode(p_, fluid_, time_);
+      planar_.erode(p_, fluid_, time_, dt);
     }
     {  // dem mode: picked grains enter the DEM, sub-steps, exchange, resettlement
       fluid::ScopedTimer timer(planar_.grains() ? &dem_seconds_ : nullptr);

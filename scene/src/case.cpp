@@ -151,8 +151,12 @@ void read_sediment(Scope& root, Case& c) {
   auto& p = c.erosion;
   p.u_bcr = e.number("shear_velocity");
   p.v_bcr = e.number("impact_velocity");
+  p.window = e.choice("window", coupling::kWindowModeNames);
   p.shear_steps = static_cast<int>(e.integer("shear_steps"));
   p.impact_steps = static_cast<int>(e.integer("impact_steps"));
+  p.shear_window = e.number("shear_window");
+  p.impact_window = e.number("impact_window");
+  p.sample_interval = e.number("sample_interval");
   p.re_velocity = e.number("re_velocity");
   p.re_slope = e.number("re_slope");
   p.re_expose = e.number("re_expose");

@@ -77,14 +77,46 @@ struct Scene {
   }
 };
 
-// Steps the model until the first pick or `max_steps`; returns the step (1-based) or 0.
-int first_pick(ErosionModel& m, Scene& sc, int max_steps, const std::function<void(int)>& set_flow = {}) {
+const double kTau = ErosionParams{}.sample_interval;  // the default sample interval
+
+// The paper's step-count windows (erosion.window = steps): the tests below that count MPS
+// steps are about that form; time windows at dt = tau must give the same counts (below).
+ErosionParams steps() {
+  ErosionParams e;
+  e.window = coupling::WindowMode::Steps;
+  return e;
+}
+ErosionParams timed() {
+  ErosionParams e;
+  e.window = coupling::WindowMode::Time;
+  return e;
+}
+
+// Steps the model (step k ends at k dt) until the first pick or `max_steps`; returns the
+// step (1-based) or 0.
+int first_pick(ErosionModel& m, Scene& sc, int max_steps, const std::function<void(int)>& set_flow = {},
+               double dt = kTau) {
   for (int k = 1; k <= max_steps; ++k) {
     if (set_flow) set_flow(k);
-    const auto r = m.apply(sc.p, sc.list);
+    const auto r = m.apply(sc.p, sc.list, k * dt, dt);
     if (r.picked_shear + r.picked_impact > 0) return k;
   }
   return 0;
+}
+
+// Steps of varying length (dt(k) for step k) until the first pick; returns the pick's step
+// end time, or -1. `flow(t)` sets the velocities for the step ending at t.
+double pick_time(ErosionModel& m, Scene& sc, double t_max, const std::function<double(int)>& dt,
+                 const std::function<void(double)>& flow) {
+  double t = 0;
+  for (int k = 1; t < t_max; ++k) {
+    const double h = dt(k);
+    t += h;
+    flow(t);
+    const auto r = m.apply(sc.p, sc.list, t, h);
+    if (r.picked_shear + r.picked_impact > 0) return t;
+  }
+  return -1;
 }
 
 }  // namespace
@@ -102,8 +134,8 @@ TEST(coupling_erosion, slope_fit_is_exact_on_a_straight_line) {
 TEST(coupling_erosion, slope_of_a_rotated_bed_lattice_is_its_angle) {
   const double th = 0.35;
   Scene sc(20, 3, 2, th);
-  ErosionModel m(ErosionParams{}, l0, sc.p);
-  m.apply(sc.p, sc.list);
+  ErosionModel m(steps(), l0, sc.p);
+  m.apply(sc.p, sc.list, kTau, kTau);
   int surface = 0;
   for (std::size_t s = 0; s < m.bed().slots(); ++s) {
     const int i = m.bed().index(static_cast<int>(s));
@@ -122,8 +154,8 @@ TEST(coupling_erosion, slope_of_a_bumpy_lattice_stays_small) {
   Scene sc(40, 3, 0);
   for (std::size_t i = 0; i < sc.p.size(); ++i)
     if (sc.p.kind[i] == Kind::WallSurface && (sc.p.flags[i] & fluid::flag::movable_bed)) sc.p.position[i][1] += jitter(rng);
-  ErosionModel m(ErosionParams{}, l0, sc.p);
-  m.apply(sc.p, sc.list);
+  ErosionModel m(steps(), l0, sc.p);
+  m.apply(sc.p, sc.list, kTau, kTau);
   for (std::size_t s = 0; s < m.bed().slots(); ++s) {
     const auto i = static_cast<std::size_t>(m.bed().index(static_cast<int>(s)));
     const double x = sc.p.position[i][0];
@@ -153,33 +185,33 @@ TEST(coupling_erosion, shear_fires_once_the_window_mean_exceeds_u_bcr) {
   {
     Scene sc(12, 4, 3);
     sc.uniform(0.85, 0);
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 200), 51);
   }
   {  // just below: never
     Scene sc(12, 4, 3);
     sc.uniform(0.75, 0);
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 300), 0);
   }
   {  // still water for 100 steps, then 1.5 m/s: the mean passes 0.8 with 28 fast samples
     Scene sc(12, 4, 3);
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 300, [&](int k) { sc.uniform(k > 100 ? 1.5 : 0.0, 0); }), 128);
   }
   {  // a burst of 20 fast steps is not long enough: mean at most 20 * 1.5 / 51 = 0.59
     Scene sc(12, 4, 3);
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 400, [&](int k) { sc.uniform(k > 100 && k <= 120 ? 1.5 : 0.0, 0); }), 0);
   }
   {  // flow towards -x: |u_b| by default, never with signed speeds
     Scene sc(12, 4, 3);
     sc.uniform(-0.85, 0);
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 200), 51);
     Scene sc2(12, 4, 3);
     sc2.uniform(-0.85, 0);
-    ErosionParams e;
+    ErosionParams e = steps();
     e.shear_absolute = false;
     ErosionModel m2(e, l0, sc2.p);
     EXPECT_EQ(first_pick(m2, sc2, 200), 0);
@@ -191,7 +223,7 @@ TEST(coupling_erosion, shear_uses_the_component_along_a_sloped_bed) {
   {  // 0.85 m/s along the bed: picks after a full window
     Scene sc(12, 4, 3, th);
     sc.uniform(0.85, 0);
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 200), 51);
   }
   {  // the same speed horizontally: along the bed only 0.85 cos 30° = 0.74 m/s
@@ -199,7 +231,7 @@ TEST(coupling_erosion, shear_uses_the_component_along_a_sloped_bed) {
     sc.flow([&](const Vec2&) {  // bed frame components of (0.85, 0) in the global frame
       return Vec2(0.85 * std::cos(th), 0.85 * std::sin(th));
     });
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 300), 0);
   }
 }
@@ -208,7 +240,7 @@ TEST(coupling_erosion, impact_fires_on_a_sudden_normal_deceleration_only) {
   {  // 2 m/s towards the bed, stopped at step 41: the window means differ by 2 k / 11 after
      // k still samples, above v_bcr = 0.9 from k = 5
     Scene sc(12, 4, 3);
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 200, [&](int k) { sc.uniform(0, k <= 40 ? -2.0 : 0.0); }), 45);
     EXPECT_EQ(m.total_impact(), 12);
     EXPECT_EQ(m.total_shear(), 0);
@@ -216,26 +248,26 @@ TEST(coupling_erosion, impact_fires_on_a_sudden_normal_deceleration_only) {
   {  // a stop before both windows are full waits for them: at step 22 the means are
      // 0 and (7 * -2) / 11
     Scene sc(12, 4, 3);
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 200, [&](int k) { sc.uniform(0, k <= 7 ? -2.0 : 0.0); }), 22);
   }
   {  // steady flow into the bed, and a sudden start towards it: no pick
     Scene sc(12, 4, 3);
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 200, [&](int k) { sc.uniform(0.5, k <= 60 ? 0.0 : -2.0); }), 0);
   }
   {  // on a slope the normal is the slope's normal: a tangential stop is not an impact
     const double th = 0.3;
     Scene sc(12, 4, 3, th);
-    ErosionModel m(ErosionParams{}, l0, sc.p);
+    ErosionModel m(steps(), l0, sc.p);
     EXPECT_EQ(first_pick(m, sc, 200, [&](int k) { sc.uniform(k <= 40 ? 0.7 : 0.0, 0); }), 0);
     Scene sc2(12, 4, 3, th);
-    ErosionModel m2(ErosionParams{}, l0, sc2.p);
+    ErosionModel m2(steps(), l0, sc2.p);
     EXPECT_EQ(first_pick(m2, sc2, 200, [&](int k) { sc2.uniform(0, k <= 40 ? -2.0 : 0.0); }), 45);
   }
   {  // literal one-step difference of the running mean: (v_new - v_old) / 11, so stopping
      // 2 m/s never fires, stopping 12 m/s does (12 / 11 > 0.9)
-    ErosionParams e;
+    ErosionParams e = steps();
     e.impact_difference = coupling::ImpactDifference::Step;
     Scene sc(12, 4, 3);
     ErosionModel m(e, l0, sc.p);
@@ -253,7 +285,7 @@ TEST(coupling_erosion, a_pick_re_exposes_the_dummies_within_re_d) {
   const Vec2 target(4.5 * l0, -0.5 * l0);
   sc.flow([&](const Vec2& x) { return (x - Vec2(4.5 * l0, 1.5 * l0)).norm() < 1e-9 ? Vec2(8.0, 0) : Vec2(0, 0); });
   std::vector<Kind> before = sc.p.kind;
-  ErosionModel m(ErosionParams{}, l0, sc.p);
+  ErosionModel m(steps(), l0, sc.p);
   EXPECT_EQ(first_pick(m, sc, 100), 51);
   int exposed = 0;
   for (std::size_t i = 0; i < sc.p.size(); ++i) {
@@ -281,12 +313,12 @@ TEST(coupling_erosion, fixed_walls_never_change_and_bed_plus_sediment_is_conserv
   for (std::size_t i = 0; i < sc.p.size(); ++i)
     if (sc.p.kind[i] != Kind::Water && !(sc.p.flags[i] & fluid::flag::movable_bed)) fixed.push_back(sc.p.id[i]);
   const long total = sc.bed() + sc.count(Kind::Sediment);
-  ErosionModel m(ErosionParams{}, l0, sc.p);
+  ErosionModel m(steps(), l0, sc.p);
   std::mt19937 rng(3);
   fluid::Particles<2> scratch;
   std::vector<std::int64_t> sediment_ids;
   for (int k = 0; k < 400; ++k) {
-    m.apply(sc.p, sc.list);
+    m.apply(sc.p, sc.list, (k + 1) * kTau, kTau);
     ASSERT_EQ(sc.bed() + sc.count(Kind::Sediment), total) << "step " << k;
     for (std::size_t i = 0; i < sc.p.size(); ++i) {
       const bool is_fixed = std::find(fixed.begin(), fixed.end(), sc.p.id[i]) != fixed.end();
@@ -307,4 +339,203 @@ TEST(coupling_erosion, fixed_walls_never_change_and_bed_plus_sediment_is_conserv
     if (std::find(sediment_ids.begin(), sediment_ids.end(), sc.p.id[i]) != sediment_ids.end()) {
       EXPECT_EQ(sc.p.kind[i], Kind::Sediment);
     }
+}
+
+// ---- windows as spans of simulated time (erosion.window = time) ----------------------------
+
+TEST(coupling_erosion, window_sample_counts_follow_the_mode) {
+  ErosionParams e = timed();
+  EXPECT_EQ(e.shear_samples(), 51);   // 0.025 s / 5e-4 s + 1: the paper's N_k = 50
+  EXPECT_EQ(e.impact_samples(), 11);  // 0.005 s / 5e-4 s + 1: N_k = 10
+  e.shear_window = 0.0252;            // rounded to whole intervals
+  e.impact_window = 0.0;              // one sample
+  EXPECT_EQ(e.shear_samples(), 51);
+  EXPECT_EQ(e.impact_samples(), 1);
+  e.sample_interval = 2.5e-4;
+  EXPECT_EQ(e.shear_samples(), 102);
+  e = steps();
+  e.shear_steps = 7;
+  e.shear_window = 0.1;  // ignored by the steps form
+  EXPECT_EQ(e.shear_samples(), 8);
+  EXPECT_EQ(e.impact_samples(), 11);
+}
+
+TEST(coupling_erosion, ring_mean_takes_the_newest_values_still_in_the_ring) {
+  // Capacity 4, values 1..6 written in sequence (so the ring holds 5, 6, 3, 4).
+  std::vector<double> ring(4);
+  for (int k = 0; k < 6; ++k) ring[static_cast<std::size_t>(k % 4)] = k + 1;
+  EXPECT_DOUBLE_EQ(coupling::ring_mean(ring, 6, 2), 5.5);      // 5, 6
+  EXPECT_DOUBLE_EQ(coupling::ring_mean(ring, 6, 2, 2), 3.5);   // 3, 4: the window before
+  EXPECT_DOUBLE_EQ(coupling::ring_mean(ring, 6, 9), 4.5);      // only 3..6 are left
+  EXPECT_DOUBLE_EQ(coupling::ring_mean(ring, 6, 3, 1), 4.0);   // 3, 4, 5: one sample earlier
+  EXPECT_EQ(coupling::ring_mean(ring, 2, 3, 2), 0.0);          // nothing before the first
+}
+
+TEST(coupling_erosion, bad_window_values_name_their_key) {
+  auto message = [](const std::function<void(ErosionParams&)>& bad) -> std::string {
+    ErosionParams e;
+    bad(e);
+    try {
+      e.validate();
+    } catch (const std::invalid_argument& x) {
+      return x.what();
+    }
+    return "accepted";
+  };
+  EXPECT_EQ(message([](ErosionParams& e) { e.sample_interval = 0; }),
+            "erosion.sample_interval = 0: expected [1e-06, 0.1] s");
+  EXPECT_EQ(message([](ErosionParams& e) { e.shear_window = -1e-3; }),
+            "erosion.shear_window = -0.001: expected [0, 1] s");
+  EXPECT_EQ(message([](ErosionParams& e) { e.impact_window = std::nan(""); }),
+            "erosion.impact_window = nan: expected [0, 1] s");
+  EXPECT_EQ(message([](ErosionParams&) {}), "accepted");
+}
+
+TEST(coupling_erosion, time_windows_at_dt_equal_to_the_interval_count_as_steps_do) {
+  // One sample per step at its end: the step counts of the step-window tests above.
+  struct Case {
+    std::function<Vec2(int)> flow;  // (tangential, normal) at step k
+    bool step_difference;           // impact_difference = step: one sample interval earlier
+    int pick;
+  };
+  const std::vector<Case> cases{
+      {[](int) { return Vec2(0.85, 0); }, false, 51},
+      {[](int k) { return Vec2(k > 100 ? 1.5 : 0.0, 0); }, false, 128},
+      {[](int k) { return Vec2(0, k <= 40 ? -2.0 : 0.0); }, false, 45},
+      {[](int k) { return Vec2(0, k <= 7 ? -2.0 : 0.0); }, false, 22},
+      {[](int k) { return Vec2(0, k <= 40 ? -2.0 : 0.0); }, true, 0},
+      {[](int k) { return Vec2(0, k <= 40 ? -12.0 : 0.0); }, true, 41}};
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    ErosionParams e = timed();
+    if (cases[c].step_difference) e.impact_difference = coupling::ImpactDifference::Step;
+    Scene sc(12, 4, 3);
+    ErosionModel m(e, l0, sc.p);
+    const auto set = [&](int k) { sc.uniform(cases[c].flow(k)[0], cases[c].flow(k)[1]); };
+    EXPECT_EQ(first_pick(m, sc, 300, set), cases[c].pick) << "case " << c;
+    if (c == 2) {
+      EXPECT_EQ(m.total_impact(), 12);
+      EXPECT_EQ(m.total_shear(), 0);
+    }
+  }
+}
+
+TEST(coupling_erosion, full_time_window_means_its_whole_span_sampled) {
+  // Constant 0.85 m/s at dt = tau / 2: the first pick needs 51 samples, 0.0255 s (step 102),
+  // where a step window would fire at step 51.
+  Scene sc(12, 4, 3);
+  sc.uniform(0.85, 0);
+  ErosionModel m(timed(), l0, sc.p);
+  EXPECT_EQ(first_pick(m, sc, 300, {}, kTau / 2), 102);
+  Scene sc2(12, 4, 3);
+  sc2.uniform(0.85, 0);
+  ErosionModel m2(steps(), l0, sc2.p);
+  EXPECT_EQ(first_pick(m2, sc2, 300, {}, kTau / 2), 51);
+  // A clock started late (erosion.start_time) counts from its first call.
+  Scene sc3(12, 4, 3);
+  sc3.uniform(0.85, 0);
+  ErosionModel m3(timed(), l0, sc3.p);
+  int k = 0;
+  double t = 0.3;
+  for (; k < 300; ++k) {
+    t += 0.7 * kTau;
+    const auto r = m3.apply(sc3.p, sc3.list, t, 0.7 * kTau);
+    if (r.picked_shear > 0) break;
+  }
+  EXPECT_GE(t - 0.3, 51 * kTau - 1e-12);
+  EXPECT_LE(t - 0.3, 51 * kTau + 0.7 * kTau);
+}
+
+TEST(coupling_erosion, time_windows_pick_at_the_same_time_whatever_the_step) {
+  // Still water, then 1.5 m/s along the bed from t = 0.05 s: the shear mean passes 0.8 m/s
+  // once 28 of its 51 samples are fast, about 0.064 s. Time windows: the same time within a
+  // sample interval at any dt, even a dt that changes every step; step windows: 28 steps.
+  const auto shear = [](Scene& sc) {
+    return [&sc](double t) { sc.uniform(t > 0.05 + 1e-12 ? 1.5 : 0.0, 0); };
+  };
+  const std::vector<std::function<double(int)>> dts{
+      [](int) { return kTau; },        [](int) { return kTau / 2; },  [](int) { return 0.37 * kTau; },
+      [](int) { return 1.7 * kTau; },  [](int k) { return (k % 3 ? 0.6 : 1.3) * kTau; }};
+  std::vector<double> t_time, t_steps;
+  for (const auto& dt : dts) {
+    Scene sc(12, 4, 3);
+    ErosionModel m(timed(), l0, sc.p);
+    t_time.push_back(pick_time(m, sc, 0.2, dt, shear(sc)));
+    Scene sc2(12, 4, 3);
+    ErosionModel m2(steps(), l0, sc2.p);
+    t_steps.push_back(pick_time(m2, sc2, 0.2, dt, shear(sc2)));
+  }
+  EXPECT_NEAR(t_time[0], 0.05 + 28 * kTau, 1e-9);
+  for (std::size_t k = 0; k < dts.size(); ++k) {
+    const double dt_k = dts[k](1);
+    // The pick's sample lies within tau of the reference; its step ends less than dt after it.
+    EXPECT_GE(t_time[k], t_time[0] - kTau) << "dt variant " << k;
+    EXPECT_LE(t_time[k], t_time[0] + kTau + std::max(dt_k, 1.3 * kTau)) << "dt variant " << k;
+  }
+  EXPECT_NEAR(t_steps[0], t_time[0], 1e-9);      // at dt = tau the forms agree
+  EXPECT_GT(t_steps[0] - t_steps[1], 10 * kTau);  // half the step: 28 steps come 7 ms sooner
+  EXPECT_GT(t_steps[0] - t_steps[2], 10 * kTau);
+
+  // The impact rule: 2 m/s towards the bed, stopped at t = 0.02 s.
+  const auto impact = [](Scene& sc) {
+    return [&sc](double t) { sc.uniform(0, t > 0.02 + 1e-12 ? 0.0 : -2.0); };
+  };
+  std::vector<double> i_time, i_steps;
+  for (std::size_t k = 0; k < 3; ++k) {
+    Scene sc(12, 4, 3);
+    ErosionModel m(timed(), l0, sc.p);
+    i_time.push_back(pick_time(m, sc, 0.1, dts[k], impact(sc)));
+    Scene sc2(12, 4, 3);
+    ErosionModel m2(steps(), l0, sc2.p);
+    i_steps.push_back(pick_time(m2, sc2, 0.1, dts[k], impact(sc2)));
+  }
+  ASSERT_GT(i_time[0], 0.02);
+  for (std::size_t k = 1; k < 3; ++k) EXPECT_NEAR(i_time[k], i_time[0], kTau) << "dt variant " << k;
+  EXPECT_GT(i_steps[0] - i_steps[1], 1.5 * kTau);  // 5 steps after the stop at either dt
+}
+
+TEST(coupling_erosion, time_windows_interpolate_within_a_long_step) {
+  // u_b = 20 t + 0.005 m/s sampled every tau at dt = 4 tau: the samples are the ramp's values,
+  // so the window mean 20 (t - 0.0125) + 0.005 passes 0.8 at the sample t = 0.0525 s, inside
+  // the step ending at 0.054 s. Holding the step's end value would pick a step earlier.
+  Scene sc(12, 4, 3);
+  ErosionModel m(timed(), l0, sc.p);
+  const double t = pick_time(m, sc, 0.2, [](int) { return 4 * kTau; },
+                             [&](double tt) { sc.uniform(20 * tt + 0.005, 0); });
+  EXPECT_NEAR(t, 0.054, 1e-9);
+}
+
+TEST(coupling_erosion, state_round_trip_continues_the_clock) {
+  // A model given another's state halfway through (a restart) picks the same particles at the
+  // same steps as the one that ran on, with a step that changes every step.
+  Scene a(12, 4, 3), b(12, 4, 3);
+  ErosionModel ma(timed(), l0, a.p), mb(timed(), l0, b.p);
+  const auto flow = [](Scene& sc, double t) { sc.uniform(t > 0.03 ? 1.2 : 0.2, t > 0.05 ? 0.0 : -1.5); };
+  double t = 0;
+  long picked_b = 0;
+  for (int k = 1; k <= 200; ++k) {
+    const double dt = (k % 4 ? 0.45 : 1.6) * kTau;
+    t += dt;
+    flow(a, t);
+    if (k == 57) {  // b has not run: it starts from a's particles and model state
+      b.p = a.p;
+      b.rebuild();
+      mb.set_state(ma.state());
+    }
+    const auto ra = ma.apply(a.p, a.list, t, dt);
+    if (k >= 57) {
+      flow(b, t);
+      const auto rb = mb.apply(b.p, b.list, t, dt);
+      picked_b += rb.picked_shear + rb.picked_impact;
+      ASSERT_EQ(ra.picked_shear, rb.picked_shear) << "step " << k;
+      ASSERT_EQ(ra.picked_impact, rb.picked_impact) << "step " << k;
+      ASSERT_EQ(a.p.kind, b.p.kind) << "step " << k;
+    }
+  }
+  EXPECT_GT(picked_b, 0) << "the test must cover picks after the round trip";
+  EXPECT_EQ(ma.total_shear() + ma.total_impact(), mb.total_shear() + mb.total_impact());
+  const auto sa = ma.state(), sb = mb.state();
+  EXPECT_EQ(sa.next_sample, sb.next_sample);
+  EXPECT_EQ(sa.ring_u, sb.ring_u);
+  EXPECT_EQ(sa.last_v, sb.last_v);
+  EXPECT_EQ(sa.has_last, sb.has_last);
 }

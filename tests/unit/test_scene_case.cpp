@@ -105,6 +105,18 @@ TEST(scene_case, bad_inputs_give_one_line_errors) {
   expect_error("[time]\nend = 1.0\n[particles]\nspacing = 0.01\n", {"water", "no [[water]] box"});
 }
 
+TEST(scene_case, bad_erosion_window_keys_give_one_line_errors) {
+  expect_error(with("[erosion]\nwindow = \"clock\"\n"), {"erosion.window", "time|steps", "clock"});
+  expect_error(with("[erosion]\nsample_interval = 0.0\n"), {"erosion.sample_interval", "[1e-06, 0.1]", "got 0"});
+  expect_error(with("[erosion]\nshear_window = -0.01\n"), {"erosion.shear_window", "[0, 1]"});
+  expect_error(with("[erosion]\nimpact_window = 2.0\n"), {"erosion.impact_window", "[0, 1]", "got 2"});
+  expect_error(with("[erosion]\nimpact_window = \"long\"\n"), {"erosion.impact_window", "expected a number"});
+  // The steps form stays one key away, and the time keys are read in both modes.
+  const Case c = load_case_text(with("[erosion]\nwindow = \"steps\"\nsample_interval = 1e-3\n"), "ok.toml");
+  EXPECT_EQ(c.erosion.window, scour::coupling::WindowMode::Steps);
+  EXPECT_EQ(c.erosion.sample_interval, 1e-3);
+}
+
 TEST(scene_case, more_bad_inputs_give_one_line_errors) {
   expect_error(with("[[tank]]\nmin = [0.0, 0.0]\nmax = [0.1, 0.1]\nlayers = 9\n"), {"tank[1].layers", "[2, 8]"});
   expect_error(with("[[probe]]\nname = \"p\"\ntype = \"front\"\nmin = [0.0]\n"), {"probe[0].min", "array of 2 numbers"});

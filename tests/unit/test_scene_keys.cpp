@@ -113,6 +113,10 @@ const std::vector<Field>& fields() {
     field("erosion.impact_velocity", [](Structs& s) -> auto& { return s.c.erosion.v_bcr; }),
     field("erosion.shear_steps", [](Structs& s) -> auto& { return s.c.erosion.shear_steps; }),
     field("erosion.impact_steps", [](Structs& s) -> auto& { return s.c.erosion.impact_steps; }),
+    field("erosion.window", [](Structs& s) -> auto& { return s.c.erosion.window; }, false),
+    field("erosion.shear_window", [](Structs& s) -> auto& { return s.c.erosion.shear_window; }),
+    field("erosion.impact_window", [](Structs& s) -> auto& { return s.c.erosion.impact_window; }),
+    field("erosion.sample_interval", [](Structs& s) -> auto& { return s.c.erosion.sample_interval; }),
     field("erosion.re_velocity", [](Structs& s) -> auto& { return s.c.erosion.re_velocity; }),
     field("erosion.re_slope", [](Structs& s) -> auto& { return s.c.erosion.re_slope; }),
     field("erosion.re_expose", [](Structs& s) -> auto& { return s.c.erosion.re_expose; }),
@@ -180,7 +184,8 @@ TEST(scene_keys, every_field_names_a_key_of_the_table) {
 TEST(scene_keys, struct_defaults_are_the_table_defaults) {
   // Keys whose values are names (enums, flags by word): compared below, through a case.
   const std::set<std::string_view> named{"fluid.store_order", "solver.type", "wall[].fluid_side", "sediment.mode",
-                                         "erosion.shear_speed", "erosion.impact_difference", "erosion.release_velocity"};
+                                         "erosion.shear_speed", "erosion.impact_difference", "erosion.release_velocity",
+                                         "erosion.window"};
   for (const auto& f : fields()) {
     const KeySpec* k = scene::find_key(f.key);
     ASSERT_NE(k, nullptr) << f.key;
@@ -201,6 +206,7 @@ TEST(scene_keys, struct_defaults_are_the_table_defaults) {
   EXPECT_EQ(c.sediment_mode, s.c.sediment_mode);
   EXPECT_EQ(c.erosion.shear_absolute, s.c.erosion.shear_absolute);
   EXPECT_EQ(c.erosion.impact_difference, s.c.erosion.impact_difference);
+  EXPECT_EQ(c.erosion.window, s.c.erosion.window);
   EXPECT_EQ(c.erosion.release, s.c.erosion.release);
   // The preset keys: the paper preset is the Scheme struct's defaults.
   EXPECT_EQ(c.scheme, "paper");

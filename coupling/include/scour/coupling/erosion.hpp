@@ -1,6 +1,7 @@
 #pragma once
 // The paper's erosion (pick-up) model, PAPER.md §4, eqs. (6)-(13) (after Gotoh et al. 2002):
-// near-bed velocity in the frame of the local bed slope, time averages over N_k + 1 steps,
+// near-bed velocity in the frame of the local bed slope, time averages (10) over windows of
+// N_k + 1 MPS steps (the paper's form) or of a span of simulated time sampled on a fixed clock,
 // shear pick-up (9), impact pick-up (11), re-exposure of the dummies behind a picked
 // particle (13). 2D. The pure functions are the equations; ErosionModel keeps the per-particle
 // ring buffers and applies the rules once per MPS step.
@@ -15,13 +16,20 @@
 
 namespace scour::coupling {
 
+// What the averaging windows of (10)-(11) count (erosion.window).
+enum class WindowMode {
+  Time,   // spans of simulated time, sampled every sample_interval s whatever the MPS step
+  Steps,  // the paper's literal form: N_k + 1 MPS steps, one sample per step
+};
 // How (11) differences the averaged normal velocity [interpretation, PAPER.md §4].
 enum class ImpactDifference {
-  Window,  // mean of the last N_k+1 samples minus the mean of the N_k+1 before them
-  Step,    // literal: running mean now minus running mean one MPS step earlier
+  Window,  // mean of the last window of samples minus the mean of the window before it
+  Step,    // literal: running mean now minus running mean one sample (step) earlier
 };
 enum class ReleaseVelocity { Rest, Flow };  // velocity a picked particle starts with
-// The case file's words (erosion.impact_difference, .release_velocity, .shear_speed).
+// The case file's words (erosion.window, .impact_difference, .release_velocity, .shear_speed).
+inline constexpr std::array kWindowModeNames{core::Named{WindowMode::Time, "time"},
+                                             core::Named{WindowMode::Steps, "steps"}};
 inline constexpr std::array kImpactDifferenceNames{core::Named{ImpactDifference::Window, "window"},
                                                    core::Named{ImpactDifference::Step, "step"}};
 inline constexpr std::array kReleaseVelocityNames{core::Named{ReleaseVelocity::Rest, "rest"},
@@ -31,8 +39,15 @@ inline constexpr std::array kShearSpeedNames{core::Named{true, "absolute"}, core
 struct ErosionParams {
   double u_bcr = 0.8;           // m/s, eq. (9) (Lane 1955)
   double v_bcr = 0.9;           // m/s, eq. (11) (Gotoh et al. 2002)
-  int shear_steps = 50;         // N_k of the shear average, eq. (10)
-  int impact_steps = 10;        // N_k of the impact average
+  WindowMode window = WindowMode::Time;
+  int shear_steps = 50;         // N_k of the shear average, eq. (10) (steps mode)
+  int impact_steps = 10;        // N_k of the impact average (steps mode)
+  // Time mode: window spans (s) and the sample clock. A span T holds round(T / tau) + 1
+  // samples: the paper's N_k intervals at the MPS step the seawall case takes at
+  // l0 = 10 mm (5-6e-4 s), 50 x 5e-4 = 0.025 s and 10 x 5e-4 = 0.005 s (docs/theory.md).
+  double shear_window = 0.025;
+  double impact_window = 0.005;
+  double sample_interval = 5e-4;  // tau
   double re_velocity = 2.1;     // × l0: water particles averaged in eqs. (6)-(8)
   double re_slope = 2.1;        // × l0: surface bed particles in the slope fit
   double re_expose = 2.1;       // × l0: reach of eq. (13)
@@ -41,6 +56,9 @@ struct ErosionParams {
   bool full_window = true;      // a rule needs its whole averaging window sampled since exposure
   ReleaseVelocity release = ReleaseVelocity::Rest;
   void validate() const;        // throws std::invalid_argument naming the key
+  // Samples in the shear and in the impact window: N_k + 1 (steps) or round(T / tau) + 1.
+  int shear_samples() const;
+  int impact_samples() const;
 };
 
 // ---- the equations ------------------------------------------------------------------------
@@ -86,11 +104,15 @@ class ErosionModel {
   const MovableBed& bed() const { return bed_; }
   const ErosionParams& params() const { return e_; }
 
-  // One MPS step: samples (6)-(7) at every surface bed particle from the water particles
-  // in `list` (a neighbour list of `p` at its current order, cutoff >= re_velocity l0),
-  // updates the averages and applies (9), (11), (13) to `p`. Picked particles become
-  // Sediment and lose flag::movable_bed; they never return.
-  ErosionReport apply(fluid::Particles<2>& p, const fluid::NeighbourList& list);
+  // One MPS step, from time - dt to `time`: evaluates (6)-(7) at every surface bed particle
+  // from the water particles in `list` (a neighbour list of `p` at its current order, cutoff
+  // >= re_velocity l0), updates the averages and applies (9), (11), (13) to `p`. Picked
+  // particles become Sediment and lose flag::movable_bed; they never return.
+  // Steps mode: one sample per call, time and dt unused. Time mode: one sample at every
+  // k sample_interval in (time - dt, time], interpolated linearly between the value at the end
+  // of the previous call and this one's (held at this one's for a particle exposed since, or
+  // when the previous call did not end at time - dt), the rules tested after every sample.
+  ErosionReport apply(fluid::Particles<2>& p, const fluid::NeighbourList& list, double time, double dt);
 
   // ---- dem mode (resettlement) -----------------------------------------------------------
   // A slot for a released grain that was never bed (so that it can join the bed later).
@@ -118,6 +140,11 @@ class ErosionModel {
   struct State {
     std::vector<double> ring_u, ring_v;  // slot-major rings of u_b and v_b samples
     std::vector<long> samples;
+    // Time mode: the sample clock and the values at the end of the last call.
+    long next_sample = -1;               // k of the next sample time k tau; -1: not started
+    double last_time = 0;                // `time` of the last call
+    std::vector<double> last_u, last_v;
+    std::vector<std::uint8_t> has_last;  // last_u/v hold this slot's value at last_time
     std::vector<double> theta;
     std::vector<Vec2> flow;
     bool slopes_dirty = true;
@@ -128,19 +155,28 @@ class ErosionModel {
   void set_state(State s);
 
  private:
+  enum class Pick : std::uint8_t { None, Shear, Impact };  // the rule that picked a slot this step
   void update_slopes(const fluid::Particles<2>& p);
   void resize_slots();
   void expose(fluid::Particles<2>& p, int slot, ErosionReport& rep);
+  void forget(std::size_t slot);  // an empty window: the slot has just become surface
+  // Records one sample (u_b, v_b) at slot s and tests (9) and (11) on the windows then.
+  Pick sample(std::size_t s, double u_b, double v_b);
 
   ErosionParams e_;
   double l0_;
   MovableBed bed_;
+  int nu_, nv_;                    // samples in the shear and the impact window
+  int skip_;                       // (11): samples between the two means compared
   int cap_u_, cap_v_;              // ring capacities
   std::vector<double> ring_u_, ring_v_;  // slot-major rings of u_b and v_b samples
   std::vector<long> samples_;      // samples since the slot became surface
   std::vector<double> theta_;
   std::vector<Vec2> flow_;         // mean near-bed water velocity of the last sample
-  enum class Pick : std::uint8_t { None, Shear, Impact };  // the rule that picked a slot this step
+  long next_sample_ = -1;          // time mode: the sample clock (State::next_sample)
+  double last_time_ = 0;
+  std::vector<double> last_u_, last_v_;
+  std::vector<std::uint8_t> has_last_;
   std::vector<Pick> pick_;
   std::vector<std::vector<Vec2>> scratch_;  // per thread: fit points / water velocities
   std::vector<int> near_;                   // resettle: slots near the new bed particle

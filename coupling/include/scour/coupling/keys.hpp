@@ -18,6 +18,9 @@ inline constexpr core::Param erosion_shear_velocity{"erosion.shear_velocity", "m
 inline constexpr core::Param erosion_impact_velocity{"erosion.impact_velocity", "m/s", core::above(0)};
 inline constexpr core::Param erosion_shear_steps{"erosion.shear_steps", "-", core::closed(0, 1e6)};
 inline constexpr core::Param erosion_impact_steps{"erosion.impact_steps", "-", core::closed(0, 1e6)};
+inline constexpr core::Param erosion_shear_window{"erosion.shear_window", "s", core::closed(0, 1)};
+inline constexpr core::Param erosion_impact_window{"erosion.impact_window", "s", core::closed(0, 1)};
+inline constexpr core::Param erosion_sample_interval{"erosion.sample_interval", "s", core::closed(1e-6, 0.1)};
 inline constexpr core::Param erosion_re_velocity{"erosion.re_velocity", "spacing", core::closed(1, 5)};
 inline constexpr core::Param erosion_re_slope{"erosion.re_slope", "spacing", core::closed(1, 5)};
 inline constexpr core::Param erosion_re_expose{"erosion.re_expose", "spacing", core::closed(1, 5)};

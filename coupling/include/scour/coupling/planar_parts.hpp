@@ -68,7 +68,7 @@ class PlanarParts<2> {
   // ---- phases of a coupled step, in order ---------------------------------------------
   // Erosion (eqs. 6-13) after a successful fluid step, before any particle leaves the store,
   // so that the fluid's neighbour list still matches the particle order.
-  void erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid, double time);
+  void erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid, double time, double dt);
   // dem mode: grains picked this step enter the DEM; then the DEM sub-steps, the two-way
   // exchange and resettlement (GrainPhase::step), on the fluid's neighbour list of this step.
   void move_grains(fluid::Particles<2>& p, const fluid::Particles<2>& before, fluid::FluidSolver<2>& fluid,
@@ -118,7 +118,7 @@ class PlanarParts<3> {
   // Throws std::invalid_argument for a case that asks for any of the 2D parts.
   PlanarParts(const SimulationConfig& cfg, const fluid::Particles<3>& p);
   std::size_t max_generated() const { return 0; }
-  void erode(fluid::Particles<3>&, fluid::FluidSolver<3>&, double) {}
+  void erode(fluid::Particles<3>&, fluid::FluidSolver<3>&, double, double) {}
   void move_grains(fluid::Particles<3>&, const fluid::Particles<3>&, fluid::FluidSolver<3>&, double) {}
   std::size_t apply_inflows(fluid::Particles<3>&, const fluid::Particles<3>&, double, double) { return 0; }
   std::size_t mark_outflows(const fluid::Particles<3>&, double, std::span<std::uint8_t>) const { return 0; }
