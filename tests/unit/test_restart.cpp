@@ -140,20 +140,24 @@ TEST(restart, results_do_not_depend_on_the_thread_count) {
   }
 }
 
-// Pick-up erosion (ring buffers, bed profile), stopped twice, once right after a step at
-// which the store is reordered (step 50: the series interval is below the stable step, so
-// step k ends at k × 0.0005 s), which needs the saved cell order.
+// Pick-up erosion (ring buffers, the windows' sample clock, bed profile), stopped twice, once
+// right after a step at which the store is reordered (step 50: the series interval is below
+// the stable step, so step k ends at k × 0.0005 s), which needs the saved cell order. Both
+// window forms (erosion.window = time, the default, and steps).
 TEST(restart, erodible_dam_break_resumed_twice_is_bit_identical) {
-  const std::string c = case_file("dam_break_erodible.toml").string() + kQuiet +
-                        " --set particles.spacing=0.01 --set time.end=0.06 --set output.series_interval=0.0005"
-                        " --set output.snapshot_interval=0.01";
-  const auto a = scratch("restart_erodible_a"), b = scratch("restart_erodible_b");
-  ASSERT_EQ(run_scour("run " + c + " --out " + a.string()).code, 0);
-  ASSERT_EQ(run_scour("run " + c + " --out " + b.string() + " --stop-at 0.025").code, 0);
-  EXPECT_NE(lines(b / "series.csv").back().rfind("0.025,50,", 0), std::string::npos) << "stopped after step 50";
-  ASSERT_EQ(run_scour("run --resume " + b.string() + " --quiet --stop-at 0.04").code, 0);
-  ASSERT_EQ(run_scour("run --resume " + b.string() + " --quiet").code, 0);
-  expect_same_run(a, b);
+  for (const std::string window : {"time", "steps"}) {
+    SCOPED_TRACE("erosion.window = " + window);
+    const std::string c = case_file("dam_break_erodible.toml").string() + kQuiet +
+                          " --set particles.spacing=0.01 --set time.end=0.06 --set output.series_interval=0.0005"
+                          " --set output.snapshot_interval=0.01 --set erosion.window=" + window;
+    const auto a = scratch("restart_erodible_a_" + window), b = scratch("restart_erodible_b_" + window);
+    ASSERT_EQ(run_scour("run " + c + " --out " + a.string()).code, 0);
+    ASSERT_EQ(run_scour("run " + c + " --out " + b.string() + " --stop-at 0.025").code, 0);
+    EXPECT_NE(lines(b / "series.csv").back().rfind("0.025,50,", 0), std::string::npos) << "stopped after step 50";
+    ASSERT_EQ(run_scour("run --resume " + b.string() + " --quiet --stop-at 0.04").code, 0);
+    ASSERT_EQ(run_scour("run --resume " + b.string() + " --quiet").code, 0);
+    expect_same_run(a, b);
+  }
 }
 
 // SIGTERM: checkpoint and exit 130; SIGKILL: nothing written at the end, the resumed run
