@@ -49,12 +49,12 @@ PlanarParts<3>::PlanarParts(const SimulationConfig& cfg, const fluid::Particles<
   if (cfg.sediment_mode == SedimentMode::Dem) throw std::invalid_argument("sediment.mode = dem is 2D only");
 }
 
-void PlanarParts<2>::erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid, double time) {
+void PlanarParts<2>::erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid, double time, double dt) {
   last_erosion_ = {};
   sand_stale_ = true;  // the fluid step moved the sediment
   if (!erosion_ || !erosion_enabled_ || time < erosion_start_) return;
   if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
-  last_erosion_ = erosion_->apply(p, fluid.grid().list());
+  last_erosion_ = erosion_->apply(p, fluid.grid().list(), time, dt);
   slump_.apply(p, *erosion_, fluid.grid().list(), sand_, time, last_erosion_);
   if (last_erosion_.picked_shear + last_erosion_.picked_impact + last_erosion_.picked_slump > 0)
     bed_profile(erosion_->bed(), p, z_bed_);

@@ -34,14 +34,13 @@ double slump_slack(double spacing, double tan_phi) {
 }
 
 namespace {
-// Resting sediment on top of bed particle i (centred above it within 0.75 spacings, its
-// centre more than half a spacing higher): then it is that sediment that would slide, and
-// the bed under it is covered.
-bool buried(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std::size_t i, double l0,
-            double rest_speed) {
+// Sediment on top of bed particle i (centred above it within 0.75 spacings, its centre more
+// than half a spacing higher), moving or not: resting, it is that sediment that would slide;
+// moving, it is about to land there. Either way the bed under it is covered.
+bool covered(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std::size_t i, double l0) {
   for (int j : list.of(i)) {
     const auto k = static_cast<std::size_t>(j);
-    if (p.kind[k] != fluid::Kind::Sediment || p.velocity[k].norm() >= rest_speed) continue;
+    if (p.kind[k] != fluid::Kind::Sediment) continue;
     const Vec2 d = p.position[k] - p.position[i];
     if (d[1] > 0.5 * l0 && d[1] < 1.5 * l0 && std::abs(d[0]) < 0.75 * l0) return true;
   }
@@ -76,7 +75,7 @@ int SlopeFailure::apply(fluid::Particles<2>& p, ErosionModel& erosion, const flu
     const int s = top_[c];
     int side = 0;
     if (s < 0 || slump_excess(x, z_, c, tan_phi, kSlumpWindow * l0_, &side) <= slack) continue;
-    if (buried(p, list, static_cast<std::size_t>(bed.index(s)), l0_, sand.rest_speed)) continue;
+    if (covered(p, list, static_cast<std::size_t>(bed.index(s)), l0_)) continue;
     failing.emplace_back(s, side);
   }
   // Towards the low side, level: a kick along the slope would drive a crest grain into the

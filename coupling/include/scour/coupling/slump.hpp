@@ -6,7 +6,7 @@
 // by column against the angle of repose φ: sand cannot stand above the cone of slope tan φ
 // raised from any column within kSlumpWindow spacings. A column that stands higher than that
 // by more than one lattice step allows (slump_slack) loses its highest surface bed particle,
-// unless resting sediment lies on it: the particle is released as a pick releases it, a heavy
+// unless sediment lies on it: the particle is released as a pick releases it, a heavy
 // particle in pickup mode, a grain in dem mode, moving towards the low side. One particle per
 // column per check: a face retreats no faster than a grain can leave it.
 #include "scour/coupling/erosion.hpp"
@@ -56,7 +56,7 @@ class SlopeFailure {
 
   // At `time`, if a check is due: releases the surface bed particles that stand above the
   // repose cones on the top of the sand (`sand`: what counts as sand; its gauge radius is not
-  // used) and are not covered by resting sediment, and returns how many; else 0. `list` is a
+  // used) and are not covered by sediment, and returns how many; else 0. `list` is a
   // neighbour list of p at its current order (cutoff >= 1.5 spacings). Released particles are
   // counted in rep.picked_slump.
   int apply(fluid::Particles<2>& p, ErosionModel& erosion, const fluid::NeighbourList& list,
