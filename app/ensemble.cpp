@@ -236,7 +236,7 @@ void reduce(const fs::path& dir, const scene::Case& c, const Settings& st, const
   const io::Table& t0 = series.front();
   std::vector<std::string> wanted;
   for (const auto& p : c.probes) wanted.push_back(p.name);
-  for (const char* k : {"n_pick_shear", "n_pick_impact", "n_resettled"}) wanted.push_back(k);
+  for (const char* k : {"n_pick_shear", "n_pick_impact", "n_pick_slump", "n_resettled"}) wanted.push_back(k);
   for (const auto& name : wanted) {
     const int col = t0.column(name);
     if (col < 0) continue;

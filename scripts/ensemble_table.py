@@ -7,7 +7,7 @@ usage: scripts/ensemble_table.py LABEL=ENSEMBLE_DIR [LABEL=ENSEMBLE_DIR ...] [--
 Per ensemble (scour ensemble's output): members completed, the probe's final value as
 mean ± 95 % CI (std) and its min–max, the peak of the mean series and its time, the deepest
 column of the mean bed profile within --ref-x (x where the mean z_bed is lowest against the
-initial profile, from bed_ensemble.csv), the shear and impact picks as mean ± CI, and the
+initial profile, from bed_ensemble.csv), the shear, impact and slope-check releases as mean ± CI, and the
 mean wall time of a member.
 """
 import argparse
@@ -28,7 +28,7 @@ def main():
     ap.add_argument("--ref-x", nargs=2, type=float, default=[0.0, 1.5])
     a = ap.parse_args()
     print(f"| ensemble | members | final {a.probe} (m): mean ± 95 % CI (std) | min–max | peak of the mean (t) "
-          "| deepest column x (m) | picks shear / impact | wall per member (s) |")
+          "| deepest column x (m) | picks shear / impact / slope | wall per member (s) |")
     print("|---|---|---|---|---|---|---|---|")
     for spec in a.runs:
         label, d = spec.split("=", 1)
@@ -41,16 +41,17 @@ def main():
         if os.path.exists(bed):
             b = rows(bed)
             t0, t1 = b[0]["time"], b[-1]["time"]
-            z0 = {r["x"]: float(r["z_bed_mean"]) for r in b if r["time"] == t0}
+            zc = "z_sand_mean" if "z_sand_mean" in b[0] else "z_bed_mean"  # older runs have no z_sand
+            z0 = {r["x"]: float(r[zc]) for r in b if r["time"] == t0}
             last = [r for r in b if r["time"] == t1 and a.ref_x[0] <= float(r["x"]) <= a.ref_x[1]]
             if last:
-                deepest = max(last, key=lambda r: z0[r["x"]] - float(r["z_bed_mean"]))
+                deepest = max(last, key=lambda r: z0[r["x"]] - float(r[zc]))
                 x = f"{float(deepest['x']):.3f}"
         pick = lambda k: (f"{s['final'][k]['mean']:.0f} ± {s['final'][k]['ci95']:.0f}" if k in s["final"] else "–")
         walls = [r["wall_seconds"] for r in s["member_results"].values() if r["state"] == "completed"]
         print(f"| {label} | {s['completed']} of {s['members']} | {f['mean']:.3f} ± {f['ci95']:.3f} ({f['std']:.3f}) "
               f"| {f['min']:.3f}–{f['max']:.3f} | {float(peak[a.probe + '_mean']):.3f} ({float(peak['time']):.2f} s) "
-              f"| {x} | {pick('n_pick_shear')} / {pick('n_pick_impact')} | {sum(walls) / len(walls):.0f} |")
+              f"| {x} | {pick('n_pick_shear')} / {pick('n_pick_impact')} / {pick('n_pick_slump')} | {sum(walls) / len(walls):.0f} |")
 
 
 if __name__ == "__main__":

@@ -40,7 +40,7 @@ def main():
         cols = a.columns.split(",")
     else:
         cols = head[head.index("wall_s") + 1:head.index("n_removed")]
-        cols += [c for c in ("n_pick_shear", "n_pick_impact", "n_resettled") if c in head]
+        cols += [c for c in ("n_pick_shear", "n_pick_impact", "n_pick_slump", "n_resettled") if c in head]
     fig, axes = plt.subplots(len(cols), 1, figsize=(7, 2.4 * len(cols)), sharex=True, squeeze=False)
     t = ens["time"]
     for ax, c in zip(axes[:, 0], cols):

@@ -9,10 +9,12 @@ Writes, into --out:
   seawall_discharge.png  q over the crest (probe q_crest) and the tailwater (tailwater_z,
                          tailwater_set) against time
   seawall_scour.png      maximum scour depth D_s(t) of RUN_DIR, from its bed.csv over
-                         0 <= x <= 1.5 m (the probe scour_depth_max of the case; computed
-                         from bed.csv so that runs made before the probe's range changed agree)
-                         (labelled by its sediment.mode) and of the --dem run and any --extra
-                         runs (e.g. other spacings), on one plot
+                         0 <= x <= 1.5 m, on the sand surface z_sand (solid: the probe
+                         scour_depth_max of the case) and on the bed particles z_bed (dashed:
+                         scour_depth_bed), labelled by its sediment.mode, and of the --dem run
+                         and any --extra runs (e.g. other spacings), on one plot
+  seawall_profiles.png   the hole's profile (z_sand solid, z_bed dashed) at 3, 5, 7 and 9 s
+  seawall_picks.png      bed particles released by rule over time (shear, impact, slope check)
 RUN_DIR alone is enough; the other runs are optional.
 """
 import argparse, csv, os, re
@@ -103,16 +105,18 @@ def discharge(run, out):
     fig.savefig(os.path.join(out, "seawall_discharge.png"), dpi=130)
 
 
-def scour_depth_from_bed(run, xmin=0.0, xmax=1.5):
-    """D_s(t) = max over xmin <= x <= xmax of (initial bed - bed at t), from bed.csv."""
+def scour_depth_from_bed(run, column="z_sand", xmin=0.0, xmax=1.5):
+    """D_s(t) = max over xmin <= x <= xmax of (initial profile - profile at t), from bed.csv;
+    column z_sand (the sand surface, bed and resting sediment) or z_bed (the top of the bed
+    particles)."""
     d = np.genfromtxt(os.path.join(run, "bed.csv"), delimiter=",", names=True)
     times = np.unique(d["time"])
     first = d["time"] == times[0]
-    x0, z0 = d["x"][first], d["z_bed"][first]
+    x0, z0 = d["x"][first], d[column][first]
     keep = (x0 >= xmin) & (x0 <= xmax)
     ds, where = [], []
     for t in times:
-        z = d["z_bed"][d["time"] == t]
+        z = d[column][d["time"] == t]
         dz = (z0 - z)[keep]
         k = int(np.argmax(dz))
         ds.append(max(0.0, dz[k]))
@@ -120,20 +124,71 @@ def scour_depth_from_bed(run, xmin=0.0, xmax=1.5):
     return times, np.array(ds), np.array(where)
 
 
+def named(run):
+    if "=" in run:  # LABEL=RUN_DIR
+        name, run = run.rsplit("=", 1)
+        return name, run
+    return label(run), run
+
+
 def scour(runs, out):
+    """D_s(t) of every run on the sand surface (solid) and on the bed particles (dashed)."""
     fig, ax = plt.subplots(figsize=(6.5, 3.6))
-    for run in runs:
-        name = None
-        if "=" in run:  # LABEL=RUN_DIR
-            name, run = run.rsplit("=", 1)
-        t, ds, _ = scour_depth_from_bed(run)
-        ax.plot(t, ds, label=name or label(run))
+    for k, r in enumerate(runs):
+        name, run = named(r)
+        colour = f"C{k}"
+        t, ds, _ = scour_depth_from_bed(run, "z_sand")
+        ax.plot(t, ds, color=colour, label=f"{name}: sand surface")
+        t, db, _ = scour_depth_from_bed(run, "z_bed")
+        ax.plot(t, db, color=colour, ls="--", lw=0.9, label=f"{name}: bed particles")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("max scour depth D_s (m)")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "seawall_scour.png"), dpi=130)
+
+
+def profiles(runs, out, times=(3.0, 5.0, 7.0, 9.0), xmax=1.2):
+    """The hole's profile at the given times: sand surface (solid), bed particles (dashed)."""
+    fig, axes = plt.subplots(len(times), 1, figsize=(6.5, 1.6 * len(times) + 0.6), sharex=True)
+    for ax, t in zip(axes, times):
+        for k, r in enumerate(runs):
+            name, run = named(r)
+            d = np.genfromtxt(os.path.join(run, "bed.csv"), delimiter=",", names=True)
+            ts = np.unique(d["time"])
+            tt = ts[int(np.argmin(abs(ts - t)))]
+            m = (d["time"] == tt) & (d["x"] <= xmax)
+            if k == 0:
+                m0 = (d["time"] == ts[0]) & (d["x"] <= xmax)
+                ax.plot(d["x"][m0], d["z_sand"][m0], color="0.6", lw=0.8, label="initial")
+            ax.plot(d["x"][m], d["z_sand"][m], color=f"C{k}", label=f"{name}: sand surface")
+            ax.plot(d["x"][m], d["z_bed"][m], color=f"C{k}", ls="--", lw=0.8, label=f"{name}: bed particles")
+        ax.set_ylabel("z (m)")
+        ax.text(0.01, 0.08, f"t = {t:g} s", transform=ax.transAxes, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=6, ncol=2)
+    axes[-1].set_xlabel("x (m, from the wall's foot)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "seawall_profiles.png"), dpi=130)
+
+
+def picks(runs, out):
+    """Cumulative picks by rule: shear (9), impact (11), slope check."""
+    fig, ax = plt.subplots(figsize=(6.5, 3.2))
+    styles = {"n_pick_shear": "-", "n_pick_impact": ":", "n_pick_slump": "--"}
+    for k, r in enumerate(runs):
+        name, run = named(r)
+        s = series(run)
+        for col, ls in styles.items():
+            if col in s:
+                ax.plot(s["time"], s[col], color=f"C{k}", ls=ls, label=f"{name}: {col[7:]}")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("bed particles released")
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "seawall_picks.png"), dpi=130)
 
 
 def main():
@@ -147,7 +202,10 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     snapshots(a.run, [float(t) for t in a.times.split(",")], a.out)
     discharge(a.run, a.out)
-    scour([a.run] + ([a.dem] if a.dem else []) + a.extra, a.out)
+    runs = [a.run] + ([a.dem] if a.dem else []) + a.extra
+    scour(runs, a.out)
+    profiles(runs, a.out)
+    picks(runs, a.out)
 
 
 if __name__ == "__main__":
