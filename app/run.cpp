@@ -161,6 +161,20 @@ void write_summary(const scene::Case& c, const RunOptions& opt, const coupling::
   io::write_text_atomic(opt.out / "summary.json", s.dump() + "\n");
 }
 
+// dem mode: every grain that rejoined the bed, where it left the bed (or was released) and
+// where it rejoined (rejoined.csv; docs/coupling.md section 5).
+template <int D>
+void write_rejoined(const RunOptions& opt, const coupling::Simulation<D>& sim) {
+  if (!sim.grains()) return;
+  std::ostringstream o;
+  o.precision(9);
+  o << "id,x_from,z_from,x_to,z_to,distance,moving_time\n";
+  for (const auto& r : sim.grains()->rejoined())
+    o << r.id << ',' << r.from.x() << ',' << r.from.y() << ',' << r.to.x() << ',' << r.to.y() << ','
+      << (r.to - r.from).norm() << ',' << r.moving_time << '\n';
+  io::write_text_atomic(opt.out / "rejoined.csv", o.str());
+}
+
 template <int D>
 int run_dim(const scene::Case& c, const RunOptions& opt) {
   coupling::Simulation<D> sim(simulation_config(c), scene::build_particles<D>(c));
@@ -249,6 +263,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
 
   const double wall_s = wall();
   write_summary(c, opt, sim, start_counts, stats, output.snapshots(), checkpointer.written(), end, wall_s);
+  write_rejoined(opt, sim);
   if (!opt.quiet && end.state == "completed")
     std::fprintf(stderr, "scour: %s: %ld steps, %.4g s simulated in %.1f s; output in %s\n", c.name.c_str(),
                  sim.steps(), sim.time(), wall_s, opt.out.c_str());

@@ -167,6 +167,17 @@ void save_grains(io::Archive& a, const std::string& prefix, const GrainPhase::St
   put_rows(a, prefix + "u_prev", s.u_prev);
   a.put_int<std::uint8_t>(prefix + "u_prev_set", s.u_prev_set);
   a.put(prefix + "dt_prev", s.dt_prev);
+  put_rows(a, prefix + "pick", s.pick);
+  a.put(prefix + "pick_far", s.pick_far);
+  a.put(prefix + "pick_time", s.pick_time);
+  std::vector<std::int64_t> rid;
+  std::vector<V2> rfrom, rto;
+  std::vector<double> rtime;
+  for (const Rejoin& r : s.rejoined) rid.push_back(r.id), rfrom.push_back(r.from), rto.push_back(r.to), rtime.push_back(r.moving_time);
+  a.i64[prefix + "rejoined_id"] = rid;
+  put_rows(a, prefix + "rejoined_from", rfrom);
+  put_rows(a, prefix + "rejoined_to", rto);
+  a.put(prefix + "rejoined_time", rtime);
 }
 
 GrainPhase::State restore_grains(const io::Archive& a, const std::string& prefix) {
@@ -219,6 +230,17 @@ GrainPhase::State restore_grains(const io::Archive& a, const std::string& prefix
   get_rows(a, prefix + "u_prev", nid, s.u_prev);
   a.get_int(prefix + "u_prev_set", s.u_prev_set);
   s.dt_prev = a.scalar(prefix + "dt_prev");
+  get_rows(a, prefix + "pick", n, s.pick);
+  get_doubles(a, prefix + "pick_far", n, s.pick_far);
+  get_doubles(a, prefix + "pick_time", n, s.pick_time);
+  const auto& rid = a.i64_at(prefix + "rejoined_id");
+  const std::size_t nr = rid.size();
+  std::vector<V2> rfrom, rto;
+  std::vector<double> rtime;
+  get_rows(a, prefix + "rejoined_from", nr, rfrom);
+  get_rows(a, prefix + "rejoined_to", nr, rto);
+  get_doubles(a, prefix + "rejoined_time", nr, rtime);
+  for (std::size_t k = 0; k < nr; ++k) s.rejoined.push_back({rid[k], rfrom[k], rto[k], rtime[k]});
   return s;
 }
 

@@ -27,6 +27,11 @@ Eigen::Matrix<double, D, 1> di_felice_drag(const Eigen::Matrix<double, D, 1>& sl
   return k * slip;
 }
 
+double wiberg_smith_lift(double u_top, double u_bottom, double d, double rho, double c_lift) {
+  const double area = 0.25 * std::numbers::pi * d * d;
+  return 0.5 * rho * c_lift * area * (u_top * u_top - u_bottom * u_bottom);
+}
+
 double voidage_from_grain_pnd(double grain_pnd, double n0, double eps_min) {
   const double eps = 1.0 - (std::numbers::pi / 6.0) * grain_pnd / n0;
   return std::clamp(eps, eps_min, 1.0);

@@ -56,6 +56,9 @@ void GrainParams::validate() const {
   require(key::sediment_resettle_speed, resettle_speed);
   require(key::sediment_resettle_time, resettle_time);
   require(key::sediment_cover_ratio, cover_ratio);
+  require(key::sediment_lift, lift);
+  require(key::sediment_rejoin_distance, rejoin_distance);
+  require(key::sediment_rejoin_time, rejoin_time);
   require(sediment::key::contact_max_overlap, max_overlap);
   contact.validate();
 }
@@ -74,6 +77,13 @@ GrainPhase::GrainPhase(const GrainParams& g, const FluidConstants& f)
                                                                                  g.added_mass * f.density *
                                                                                      sediment::sphere_mass(f.spacing, 1.0))),
            no_sleep()) {}
+
+void GrainPhase::fit_pick_state() {
+  const std::size_t n = dem_.grains().size();
+  pick_.resize(n, V2::Zero());
+  pick_far_.resize(n, 0.0);
+  pick_time_.resize(n, 0.0);
+}
 
 std::size_t GrainPhase::moving() const { return dem_.grains().count_mobile(); }
 
@@ -95,15 +105,21 @@ int GrainPhase::adopt(fluid::Particles<2>& p) {
     if (p.kind[i] != fluid::Kind::Sediment || (p.flags[i] & fluid::flag::driven)) continue;
     p.flags[i] = static_cast<std::uint8_t>(p.flags[i] | fluid::flag::driven);
     const int k = dem_of_id_[static_cast<std::size_t>(p.id[i])];
+    std::size_t q = 0;
     if (k >= 0) {  // it was a fixed (bed) grain of the DEM: now it moves
-      dem_.set_fixed(static_cast<std::size_t>(k), false);
-      g.velocity[static_cast<std::size_t>(k)] = p.velocity[i];
+      q = static_cast<std::size_t>(k);
+      dem_.set_fixed(q, false);
+      g.velocity[q] = p.velocity[i];
     } else {
-      const std::size_t q = g.add(p.position[i], l0_, gp_.density, false, p.id[i]);
+      q = g.add(p.position[i], l0_, gp_.density, false, p.id[i]);
       g.mass[q] = m_s_ + m_a_;  // the DEM moves the grain with its added mass (docs/coupling.md §3)
       g.velocity[q] = p.velocity[i];
       changed = true;
     }
+    fit_pick_state();  // where it left the bed (or was released): rejoin_distance counts from here
+    pick_[q] = p.position[i];
+    pick_far_[q] = 0.0;
+    pick_time_[q] = 0.0;
     ++added;
   }
   if (changed) dem_.grains_changed();
@@ -126,10 +142,18 @@ void GrainPhase::forget_missing(const fluid::Particles<2>& p) {
 // Removes the DEM grains with keep_[k] == 0, with their per-grain state.
 void GrainPhase::remove_unkept(const fluid::Particles<2>& p) {
   std::size_t w = 0;
+  fit_pick_state();
   for (std::size_t k = 0; k < keep_.size(); ++k)
-    if (keep_[k]) slow_[w] = slow_[k], anchor_[w++] = anchor_[k];
+    if (keep_[k]) {
+      slow_[w] = slow_[k], anchor_[w] = anchor_[k];
+      pick_[w] = pick_[k], pick_far_[w] = pick_far_[k], pick_time_[w] = pick_time_[k];
+      ++w;
+    }
   slow_.resize(w);
   anchor_.resize(w);
+  pick_.resize(w);
+  pick_far_.resize(w);
+  pick_time_.resize(w);
   dem_.remove_grains(keep_);
   index_particles(p);
 }
@@ -138,6 +162,7 @@ void GrainPhase::remove_unkept(const fluid::Particles<2>& p) {
 GrainReport GrainPhase::step(fluid::Particles<2>& p, const fluid::Particles<2>& before,
                              const fluid::NeighbourList& list, double dt, ErosionModel* erosion) {
   GrainReport rep;
+  step_dt_ = dt;
   index_particles(p);
   gather_fixed_partners(p, list);         // 1. walls, bed and resting grains near a moving grain
   fluid_at_grains(p, before, list);       // 2. fluid quantities at the grains, held over the sub-steps
@@ -191,6 +216,8 @@ void GrainPhase::gather_fixed_partners(const fluid::Particles<2>& p, const fluid
   uf_.resize(ng);
   af_.resize(ng);
   fp_.resize(ng);
+  fl_.resize(ng);
+  fit_pick_state();
   v0_.resize(ng);
   impulse_.resize(ng);
   load_.resize(ng);
@@ -264,6 +291,9 @@ int GrainPhase::run_substeps(const fluid::Particles<2>& p, double dt) {
   const double dc = kWaterContact * l0_;
   const double kw = dem_.contact().stiffness;
   const double cw = 2.0 * kWaterContactDamping * std::sqrt(kw * m_w_);
+  const bool exchange_p = gp_.pressure_reaction == PressureReaction::Exchange;
+  // the share of F_p whose reaction the grain's cell in the pressure equation gives the water
+  const double cell_share = gp_.pressure_reaction == PressureReaction::Balanced ? l0_ * l0_ * l0_ / vol_ : 1.0;
   for (int s = 0; s < n; ++s) {
     for (std::size_t k = 0; k < ng; ++k) load_[k].setZero();
     // Two bodies: the water particle moves with the contact impulses it received so far in
@@ -305,13 +335,16 @@ int GrainPhase::run_substeps(const fluid::Particles<2>& p, double dt) {
       }
       if (wet_[k] != Wetting::Wet) {  // no water around: no added mass, so m_s dv/dt = m_s g + F_p
         load_[k] += (m_s_ + m_a_) * (fc_.gravity + fp_[k] / m_s_);
-        if (wet_[k] == Wetting::Pack) impulse_[k] += h * fp_[k];
+        if (wet_[k] == Wetting::Pack && exchange_p) impulse_[k] += h * fp_[k];
         continue;
       }
       const V2 slip = uf_[k] - g.velocity[k];
-      const V2 f = fp_[k] + di_felice_drag<2>(slip, l0_, fc_.density, fc_.viscosity, eps_[k]) + m_a_ * af_[k];
+      V2 f = fp_[k] + di_felice_drag<2>(slip, l0_, fc_.density, fc_.viscosity, eps_[k]) + m_a_ * af_[k];
+      if (gp_.lift > 0) f += fl_[k];
       load_[k] += m_s_ * fc_.gravity + f;
-      impulse_[k] += h * f;
+      // pressure_reaction = field: the grain's cell in the pressure equation gives the water
+      // the reaction of F_p; the exchange returns the rest
+      impulse_[k] += exchange_p ? V2(h * f) : V2(h * (f - cell_share * fp_[k]));
     }
     dem_.step(V2::Zero(), sediment::ExternalLoad<2>{load_, {}});
   }
@@ -334,6 +367,7 @@ void GrainPhase::return_impulses(fluid::Particles<2>& p, const fluid::NeighbourL
   const double re2 = re_f_ * re_f_;
   for (std::size_t k = 0; k < g.size(); ++k) {
     if (g.fixed[k] || wet_[k] == Wetting::Dry) continue;
+    if (gp_.pressure_reaction != PressureReaction::Exchange) rep.pressure_on_grains += step_dt_ * fp_[k];
     if (wet_[k] == Wetting::Pack) {  // buoyancy in a pack without water in reach: nobody to give it back to
       rep.unmatched += impulse_[k];
       continue;
@@ -400,6 +434,7 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
     uf_[k].setZero();
     af_[k].setZero();
     fp_[k].setZero();
+    fl_[k].setZero();
     eps_[k] = 1.0;
     wet_[k] = Wetting::Dry;
     if (g.fixed[k]) continue;
@@ -407,6 +442,8 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
     const V2 xi = p.position[i];
     double sw = 0, grain_pnd = 0;
     V2 u = V2::Zero(), a = V2::Zero(), grad = V2::Zero();
+    // lift: the ring's water above the grain's top and below its bottom (along-bed velocity)
+    double top_u = 0, top_n = 0, bottom_u = 0, bottom_n = 0;
     Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
     const double pi = p.pressure[i];
     for (int j : list.of(i)) {
@@ -420,6 +457,8 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
         // Water only inside r_in (a grain in a thin film): kernel weights there.
         const bool ring = r2 >= ri2;
         const double w = ring ? 1.0 : kFilmWeight * fluid::weight(d, re_f_);
+        if (ring && r.y() >= 0.5 * l0_) top_u += p.velocity[jj].x(), top_n += 1;
+        if (ring && r.y() <= -0.5 * l0_) bottom_u += p.velocity[jj].x(), bottom_n += 1;
         sw += w;
         u += w * p.velocity[jj];
         // total acceleration over the previous coupled step (fluid step and grain reactions)
@@ -448,6 +487,12 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
     wet_[k] = Wetting::Wet;
     uf_[k] = u / sw;
     af_[k] = a / sw;
+    if (gp_.lift > 0 && top_n > 0) {
+      // relative to the grain; no water below it: the bed, at rest, is the bottom's velocity
+      const double vx = g.velocity[k].x();
+      const double ut = top_u / top_n - vx, ub = (bottom_n > 0 ? bottom_u / bottom_n : 0.0) - vx;
+      fl_[k] = V2(0.0, wiberg_smith_lift(ut, ub, l0_, fc_.density, gp_.lift));
+    }
     if (gp_.pressure_gradient == PressureGradient::Flow) {
       // ∇p of the undisturbed flow from its momentum balance, −∇p = ρ (Du/Dt − g) (viscous
       // stress neglected): still water gives exactly the buoyancy −ρ V g.
@@ -462,7 +507,7 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
 }
 
 GrainPhase::State GrainPhase::state() const {
-  State s{dem_.checkpoint(), slow_, anchor_, {}, u_prev_t_, dt_prev_};
+  State s{dem_.checkpoint(), slow_, anchor_, {}, u_prev_t_, dt_prev_, pick_, pick_far_, pick_time_, rejoined_};
   s.u_prev.assign(u_prev_t_.size(), V2::Zero());  // unset ones: 0
   for (std::size_t k = 0; k < s.u_prev.size(); ++k)
     if (u_prev_t_[k]) s.u_prev[k] = u_prev_[k];
@@ -476,6 +521,11 @@ void GrainPhase::set_state(State s) {
   u_prev_ = std::move(s.u_prev);
   u_prev_t_ = std::move(s.u_prev_set);
   dt_prev_ = s.dt_prev;
+  pick_ = std::move(s.pick);
+  pick_far_ = std::move(s.pick_far);
+  pick_time_ = std::move(s.pick_time);
+  rejoined_ = std::move(s.rejoined);
+  fit_pick_state();
 }
 
 }  // namespace scour::coupling

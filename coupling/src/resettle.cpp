@@ -41,6 +41,10 @@ bool carries_weight(const std::vector<V2>& normals, double mu) {
 }
 }  // namespace
 
+bool GrainPhase::left_pocket(std::size_t k) const {
+  return pick_far_[k] >= gp_.rejoin_distance * l0_ || (gp_.rejoin_time > 0 && pick_time_[k] >= gp_.rejoin_time);
+}
+
 void GrainPhase::resettle(fluid::Particles<2>& p, const fluid::NeighbourList& list, double dt,
                           ErosionModel* erosion, GrainReport& rep) {
   auto& g = dem_.grains();
@@ -52,6 +56,8 @@ void GrainPhase::resettle(fluid::Particles<2>& p, const fluid::NeighbourList& li
   // water, docs/coupling.md §5) keeps a grain in a deposit jostling in place at a few cm/s.
   for (std::size_t k = 0; k < g.size(); ++k) {
     if (g.fixed[k]) continue;
+    pick_far_[k] = std::max(pick_far_[k], (g.position[k] - pick_[k]).norm());
+    pick_time_[k] += dt;
     if (slow_[k] < 0 || (g.position[k] - anchor_[k]).norm() > drift) {
       anchor_[k] = g.position[k];
       slow_[k] = 0.0;
@@ -62,7 +68,9 @@ void GrainPhase::resettle(fluid::Particles<2>& p, const fluid::NeighbourList& li
   if (!gp_.resettle || !erosion) return;
   auto at_rest = [&](std::size_t k) { return !g.fixed[k] && slow_[k] >= gp_.resettle_time; };
   for (std::size_t k = 0; k < g.size(); ++k) {
-    if (!at_rest(k)) continue;
+    // A grain rejoins only once it has left its pocket (rejoin_distance, rejoin_time); the
+    // resting grains of its cluster rejoin with it whether or not they have.
+    if (!at_rest(k) || !left_pocket(k)) continue;
     // Supported: touching the bed, with supports whose normals (support -> grain) enclose the
     // upward direction, so that their contact forces can carry the grain. A support is a
     // fixed particle or a moving grain at rest itself: an arch of resting grains over a pore
@@ -100,6 +108,7 @@ void GrainPhase::resettle(fluid::Particles<2>& p, const fluid::NeighbourList& li
           if (r2 < l0_ * l0_ && r2 > 0.0) x += (l0_ / std::sqrt(r2) - 1.0) * r;
         }
       g.position[m] = x;
+      rejoined_.push_back({g.id[m], pick_[m], x, pick_time_[m]});
       p.kind[i] = fluid::Kind::WallSurface;  // surface kind 0
       p.flags[i] = static_cast<std::uint8_t>((p.flags[i] | fluid::flag::movable_bed) & ~fluid::flag::driven);
       p.position[i] = x;

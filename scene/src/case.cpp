@@ -128,6 +128,10 @@ void read_sediment(Scope& root, Case& c) {
   g.cover_ratio = sd.number("cover_ratio");
   g.added_mass = sd.number("added_mass");
   g.fluid_radius = sd.number("fluid_radius");
+  g.pressure_reaction = sd.choice("pressure_reaction", coupling::kPressureReactionNames);
+  g.lift = sd.number("lift");
+  g.rejoin_distance = sd.number("rejoin_distance");
+  g.rejoin_time = sd.number("rejoin_time");
   // The contact law of the grains (the keys of the dry cases), read in dem mode or when given.
   if (!c.dry && (dem || root.has("contact"))) {
     read_contact(root, g.contact, g.max_overlap);

@@ -47,3 +47,16 @@ TEST(coupling_grain_forces, voidage_in_2d) {
   EXPECT_NEAR(voidage_from_grain_pnd(6.5, 6.5, 0.0), 1.0 - std::numbers::pi / 6.0, 1e-12);  // full lattice
   EXPECT_EQ(voidage_from_grain_pnd(100.0, 6.5), 0.4);                    // clamped
 }
+
+TEST(coupling_grain_forces, wiberg_smith_lift_is_the_dynamic_pressure_difference_across_the_grain) {
+  const double d = 0.01, rho = 1000, area = 0.25 * std::numbers::pi * d * d;
+  // A grain on the bed (u_bottom = 0) under 0.5 m/s: ½ ρ C_L A u² away from the bed.
+  EXPECT_NEAR(wiberg_smith_lift(0.5, 0.0, d, rho, 0.2), 0.5 * rho * 0.2 * area * 0.25, 1e-15);
+  // Uniform flow: no lift; the velocity's sign does not matter; faster below pulls it down.
+  EXPECT_EQ(wiberg_smith_lift(0.3, 0.3, d, rho, 0.2), 0.0);
+  EXPECT_EQ(wiberg_smith_lift(-0.5, 0.0, d, rho, 0.2), wiberg_smith_lift(0.5, 0.0, d, rho, 0.2));
+  EXPECT_LT(wiberg_smith_lift(0.1, 0.4, d, rho, 0.2), 0.0);
+  // Linear in C_L; C_L = 0 switches it off.
+  EXPECT_NEAR(wiberg_smith_lift(0.5, 0.1, d, rho, 0.4), 2.0 * wiberg_smith_lift(0.5, 0.1, d, rho, 0.2), 1e-15);
+  EXPECT_EQ(wiberg_smith_lift(0.5, 0.1, d, rho, 0.0), 0.0);
+}

@@ -4,6 +4,7 @@
 #include "../support/backfill_case.hpp"
 #include "../support/bed_profile.hpp"
 #include "../support/run_scour.hpp"
+#include "../support/settling.hpp"
 
 #include "scour/coupling/grain_forces.hpp"
 #include "scour/coupling/simulation.hpp"
@@ -21,36 +22,6 @@
 #include <vector>
 
 using namespace scour::testing;
-
-namespace {
-// Terminal velocity from (ρ_s − ρ) g V = ½ ρ C_d(Re) A w² with the Dallavalle C_d, by
-// bisection (an independent evaluation of the law, shared/data/settling.md).
-double dallavalle_terminal_velocity(double d, double rho_s, double rho, double nu, double g) {
-  const double s = rho_s / rho;
-  auto residual = [&](double w) {
-    const double cd = std::pow(0.63 + 4.8 / std::sqrt(w * d / nu), 2);
-    return 4.0 * (s - 1.0) * g * d / (3.0 * cd) - w * w;
-  };
-  double lo = 1e-6, hi = 10.0;
-  for (int k = 0; k < 200; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (residual(mid) > 0 ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-scour::coupling::SimulationConfig config(const scour::scene::Case& c) {
-  scour::coupling::SimulationConfig cfg;
-  cfg.fluid = c.fluid;
-  cfg.probes = c.probes;
-  cfg.erosion = c.erosion;
-  cfg.erosion_enabled = c.erosion_enabled;
-  cfg.sediment_mode = c.sediment_mode;
-  cfg.grains = c.grains;
-  for (const auto& q : c.reference_bed) cfg.reference_bed.emplace_back(q[0], q[1]);
-  return cfg;
-}
-}  // namespace
 
 TEST(validation_coupling, terminal_settling_velocity_within_10_percent_of_dallavalle) {
   const double w_law = dallavalle_terminal_velocity(0.01, 2650, 1000, 1e-6, 9.81);
@@ -72,7 +43,7 @@ TEST(validation_coupling, coupling_exchange_conserves_momentum_each_step) {
   // The settling grain in a closed tank: walls exert forces, so the water + grain momentum
   // is not conserved; the exchange between them is, every step, to round-off.
   auto c = scour::scene::load_case(case_file("settling_grain.toml"), {{"time.end", "0.15"}});
-  scour::coupling::Simulation<2> sim(config(c), scour::scene::build_particles<2>(c));
+  scour::coupling::Simulation<2> sim(tank_config(c), scour::scene::build_particles<2>(c));
   ASSERT_NE(sim.grains(), nullptr);
   double worst = 0, total = 0;
   while (sim.time() < c.time_end - 1e-12) {

@@ -23,6 +23,12 @@ Eigen::Matrix<double, D, 1> di_felice_drag(const Eigen::Matrix<double, D, 1>& sl
 // (solid fraction π/6), weighted by the MPS kernel and normalised by the lattice n0:
 //   eps = 1 − (π/6) Σ_{j ≠ i} w(r_ij) / n0, clamped to [eps_min, 1].
 // An isolated grain has eps = 1; a full lattice of grains 1 − π/6 = 0.48.
+// Lift across a grain (Wiberg & Smith 1985, after Chepil 1958): the difference of the dynamic
+// pressures at its top and bottom, F_L = ½ rho C_L (π d²/4) (u_top² − u_bottom²), with u the
+// fluid velocity along the bed relative to the grain at the top and bottom of the grain.
+// Positive: away from the bed. C_L = 0.2 (Wiberg & Smith); 0 switches it off.
+double wiberg_smith_lift(double u_top, double u_bottom, double d, double rho, double c_lift);
+
 double voidage_from_grain_pnd(double grain_pnd, double n0, double eps_min = 0.4);
 
 }  // namespace scour::coupling

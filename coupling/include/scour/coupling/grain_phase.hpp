@@ -11,10 +11,12 @@
 // The DEM store holds the moving grains and, as fixed grains, only the wall and bed
 // particles within reach of one: its work scales with the moving grains, not with the bed.
 #include "scour/core/constants.hpp"
+#include "scour/core/names.hpp"
 #include "scour/coupling/erosion.hpp"
 #include "scour/fluid/particles.hpp"
 #include "scour/sediment/dem_solver.hpp"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -26,11 +28,27 @@ enum class PressureGradient {
   Field,  // the solved MPS pressure at the grain (corrected gradient); includes the grain's own displacement pressure
 };
 
+// Who gives the water the reaction of the pressure-gradient force F_p (docs/coupling.md §3).
+enum class PressureReaction {
+  Exchange,  // the exchange returns −F_p with the drag (the grain's cell in the PPE gives it too)
+  Field,     // the grain's cell in the pressure equation alone: the exchange returns drag, lift and added mass
+  // the grain's cell gives the water the reaction of a cell of water, (l0³/V) F_p; the exchange
+  // returns the drag, lift and added mass and takes back the cell's excess, (l0³/V − 1) F_p
+  Balanced,
+};
+inline constexpr std::array kPressureReactionNames{core::Named{PressureReaction::Exchange, "exchange"},
+                                                   core::Named{PressureReaction::Field, "field"},
+                                                   core::Named{PressureReaction::Balanced, "balanced"}};  // sediment.pressure_reaction
+
 struct GrainParams {
   double density = 2650.0;       // ρ_s (kg/m³); diameter d = l0
   double added_mass = 0.5;       // C_m of the added mass C_m ρ V (sphere: 0.5)
   double fluid_radius = 3.1;     // × l0: kernel radius of the fluid velocity at a grain and of the reaction
   PressureGradient pressure_gradient = PressureGradient::Flow;
+  PressureReaction pressure_reaction = PressureReaction::Exchange;
+  double lift = 0.0;             // C_L of the lift across the grain (wiberg_smith_lift); 0 none
+  double rejoin_distance = 0.0;  // × d: a grain may rejoin the bed once this far from where it left it
+  double rejoin_time = 0.0;      // s: ... or once this long a moving grain (0: the distance alone)
   bool resettle = true;          // grains at rest on the bed rejoin it
   double resettle_speed = 0.02;  // m/s: mean speed over resettle_time below this counts as at rest
   double resettle_time = 0.05;   // s at rest (and supported, touching the bed) before rejoining
@@ -56,6 +74,16 @@ struct GrainReport {
   Eigen::Vector2d impulse_on_water = Eigen::Vector2d::Zero();   // Σ m_w Δu given to the water (N s)
   Eigen::Vector2d unmatched = Eigen::Vector2d::Zero();          // impulse of grains without water (not applied)
   Eigen::Vector2d wall_on_water = Eigen::Vector2d::Zero();      // walls and bed on squeezed water (a wall reaction)
+  // pressure_reaction = field: the impulse of F_p on the grains, which the exchange does not
+  // return (the grains' cells in the pressure equation give the water its reaction)
+  Eigen::Vector2d pressure_on_grains = Eigen::Vector2d::Zero();
+};
+
+// A grain that rejoined the bed: where it left the bed (or was released) and where it rejoined.
+struct Rejoin {
+  std::int64_t id = 0;
+  Eigen::Vector2d from = Eigen::Vector2d::Zero(), to = Eigen::Vector2d::Zero();
+  double moving_time = 0;  // s as a moving grain
 };
 
 class GrainPhase {
@@ -81,6 +109,9 @@ class GrainPhase {
   const Eigen::Vector2d& fluid_velocity(std::size_t k) const { return uf_[k]; }
   const Eigen::Vector2d& pressure_force(std::size_t k) const { return fp_[k]; }
   double voidage(std::size_t k) const { return eps_[k]; }
+  const Eigen::Vector2d& lift_force(std::size_t k) const { return fl_[k]; }
+  // Every grain that rejoined the bed so far, in order.
+  const std::vector<Rejoin>& rejoined() const { return rejoined_; }
 
   // Restart state: the DEM state with its contact histories, the resettlement clocks and
   // anchors (one per DEM grain) and the previous step's water velocities by id (u_prev is 0
@@ -93,6 +124,11 @@ class GrainPhase {
     std::vector<Eigen::Vector2d> u_prev;
     std::vector<std::uint8_t> u_prev_set;
     double dt_prev = 0;
+    // per DEM grain: where it left the bed, the farthest it has been from there (m), its time
+    // as a moving grain (s); and the log of rejoined grains
+    std::vector<Eigen::Vector2d> pick;
+    std::vector<double> pick_far, pick_time;
+    std::vector<Rejoin> rejoined;
   };
   State state() const;
   void set_state(State s);
@@ -116,6 +152,8 @@ class GrainPhase {
   void remember_water(const fluid::Particles<2>& before, double dt);
   // ---- bookkeeping -------------------------------------------------------------------------
   void index_particles(const fluid::Particles<2>& p);
+  void fit_pick_state();  // pick_, pick_far_, pick_time_ sized to the DEM store
+  double step_dt_ = 0;    // the fluid step of the current step() (not state: set before use)
 
   GrainParams gp_;
   FluidConstants fc_;
@@ -132,7 +170,12 @@ class GrainPhase {
   std::vector<int> dem_of_id_;        // particle id -> DEM index, -1 none
   std::vector<std::int64_t> want_;    // ids of the fixed particles the DEM needs
   std::vector<std::uint8_t> keep_;
-  std::vector<Eigen::Vector2d> uf_, af_, fp_, v0_, impulse_, load_;
+  std::vector<Eigen::Vector2d> uf_, af_, fp_, fl_, v0_, impulse_, load_;
+  std::vector<Eigen::Vector2d> pick_;       // where the grain left the bed (or was released)
+  std::vector<double> pick_far_, pick_time_;  // farthest from pick_ so far (m), time moving (s)
+  std::vector<Rejoin> rejoined_;
+  // Whether grain k has left its pocket (rejoin_distance, rejoin_time) and may rejoin the bed.
+  bool left_pocket(std::size_t k) const;
   std::vector<double> eps_, slow_;  // slow_: time at rest near anchor_, -1 none
   std::vector<Eigen::Vector2d> anchor_;
   // How the fluid acts on a grain this step (fluid_at_grains): no fluid (in air), water in

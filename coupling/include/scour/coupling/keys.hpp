@@ -14,6 +14,9 @@ inline constexpr core::Param sediment_resettle_time{"sediment.resettle_time", "s
 inline constexpr core::Param sediment_cover_ratio{"sediment.cover_ratio", "-", core::open_closed(0, 1.5)};
 inline constexpr core::Param sediment_added_mass{"sediment.added_mass", "-", core::closed(0, 2)};
 inline constexpr core::Param sediment_fluid_radius{"sediment.fluid_radius", "spacing", core::closed(1.5, 5)};
+inline constexpr core::Param sediment_lift{"sediment.lift", "-", core::closed(0, 2)};
+inline constexpr core::Param sediment_rejoin_distance{"sediment.rejoin_distance", "spacing", core::closed(0, 100)};
+inline constexpr core::Param sediment_rejoin_time{"sediment.rejoin_time", "s", core::closed(0, 100)};
 inline constexpr core::Param erosion_shear_velocity{"erosion.shear_velocity", "m/s", core::above(0)};
 inline constexpr core::Param erosion_impact_velocity{"erosion.impact_velocity", "m/s", core::above(0)};
 inline constexpr core::Param erosion_shear_steps{"erosion.shear_steps", "-", core::closed(0, 1e6)};

@@ -1,0 +1,215 @@
+// dem mode (docs/coupling.md §2-3): the forces between one grain and the water, measured.
+// - the water-side momentum budget of a settling grain: what the exchange returns and what the
+//   grain's cell in the pressure equation gives the water, against the grain's weight;
+// - the terminal velocity at two density ratios against the Dallavalle drag law (bisection);
+// - a grain resting on the floor in still water: the water as still as without it, and the
+//   floor carrying the grain's submerged weight on top of the hydrostatic load.
+#include "../support/run_scour.hpp"
+#include "../support/settling.hpp"
+
+#include "scour/coupling/grain_forces.hpp"
+#include "scour/coupling/simulation.hpp"
+#include "scour/fluid/operators.hpp"
+#include "scour/scene/build.hpp"
+#include "scour/scene/case.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+using namespace scour::testing;
+using V2 = Eigen::Vector2d;
+
+namespace {
+constexpr double kG = 9.81, kRho = 1000.0, kD = 0.01;
+const double kVol = std::numbers::pi * kD * kD * kD / 6.0;  // the grain's volume (a sphere)
+
+// The force the driven particles (grains) exert on the water through the pressure gradient:
+// −Σ_water V_w (∇p_i − ∇p_i without the grains' pressures), V_w = l0³ (2D: a slab one spacing
+// deep), with the solver's own gradient operator on the solved pressure.
+V2 cell_force_on_water(const scour::coupling::Simulation<2>& sim) {
+  const auto& p = sim.particles();
+  const auto& fp = sim.fluid().params();
+  const double l0 = fp.spacing, re = fp.re_pnd * l0;
+  const std::size_t n = p.size();
+  std::vector<std::uint8_t> use(n), use_no_grain(n), want(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    use[i] = scour::fluid::has_pressure(p.kind[i]);
+    use_no_grain[i] = use[i] && !(p.flags[i] & scour::fluid::flag::driven);
+    want[i] = p.kind[i] == scour::fluid::Kind::Water;
+  }
+  std::vector<scour::fluid::Vec<2>> g1(n), g0(n);
+  const auto& list = sim.fluid().grid().short_list();
+  scour::fluid::gradient<2>(p.position, list, p.pressure, use, want, re, sim.fluid().ref_pnd().n0, l0,
+                            fp.scheme.gradient, g1, fp.scheme.gradient_correction);
+  scour::fluid::gradient<2>(p.position, list, p.pressure, use_no_grain, want, re, sim.fluid().ref_pnd().n0, l0,
+                            fp.scheme.gradient, g0, fp.scheme.gradient_correction);
+  V2 f = V2::Zero();
+  for (std::size_t i = 0; i < n; ++i)
+    if (want[i]) f -= l0 * l0 * l0 * (g1[i] - g0[i]);
+  return f;
+}
+
+struct Settling {
+  double w = 0;            // terminal velocity (m/s, downward positive)
+  V2 exchange, cell;       // mean force on the water over the window (N): the exchange, the grain's cell
+  double cell2 = 0;        // mean square of the cell's vertical force (N²)
+  int steps = 0;
+};
+
+// The settling grain of cases/settling_grain.toml at density rho_s, over the window [t0, t1].
+Settling settle(const std::string& reaction, double rho_s, double t0, double t1) {
+  auto c = scour::scene::load_case(case_file("settling_grain.toml"),
+                                   {{"time.end", std::to_string(t1)},
+                                    {"sediment.density", std::to_string(rho_s)},
+                                    {"sediment.pressure_reaction", "\"" + reaction + "\""}});
+  scour::coupling::Simulation<2> sim(tank_config(c), scour::scene::build_particles<2>(c));
+  Settling r;
+  r.exchange.setZero();
+  r.cell.setZero();
+  double tw = 0, zw0 = 0, zw1 = 0;
+  while (sim.time() < t1 - 1e-12) {
+    const double before = sim.time();
+    sim.step(t1);
+    const double dt = sim.time() - before;
+    if (sim.time() < t0) continue;
+    const auto& g = sim.grains()->dem().grains();
+    std::size_t k = 0;
+    while (g.fixed[k]) ++k;
+    if (tw == 0) zw0 = g.position[k].y();
+    zw1 = g.position[k].y();
+    r.exchange += sim.last_grains().impulse_on_water;
+    const V2 fc = cell_force_on_water(sim);
+    r.cell += dt * fc;
+    r.cell2 += dt * fc.y() * fc.y();
+    ++r.steps;
+    tw += dt;
+  }
+  r.exchange /= tw;
+  r.cell /= tw;
+  r.cell2 /= tw;
+  std::printf("cell force: mean %.3e N, rms %.3e N, %d steps: standard error %.3e N (uncorrelated)\n", r.cell.y(),
+              std::sqrt(r.cell2), r.steps, std::sqrt((r.cell2 - r.cell.y() * r.cell.y()) / r.steps));
+  r.w = (zw0 - zw1) / tw;
+  return r;
+}
+}  // namespace
+
+TEST(validation_grain_forces, settling_grain_within_3_percent_of_dallavalle_at_two_density_ratios) {
+  // pressure_reaction = balanced; terminal from ~0.2 s at s = 2.65, from ~0.25 s at s = 1.5.
+  struct Case {
+    double rho_s, t0, t1;
+  };
+  for (const Case& cs : {Case{2650.0, 0.25, 0.45}, Case{1500.0, 0.3, 0.6}}) {
+    const double w_law = dallavalle_terminal_velocity(kD, cs.rho_s, kRho, 1e-6, kG);
+    const Settling f = settle("balanced", cs.rho_s, cs.t0, cs.t1);
+    std::printf("s = %.2f, pressure_reaction = balanced: w = %.4f m/s, law %.4f m/s (ratio %.4f); on the water: "
+                "exchange %.3e N, cell %.3e N\n",
+                cs.rho_s / kRho, f.w, w_law, f.w / w_law, f.exchange.y(), f.cell.y());
+    EXPECT_NEAR(f.w / w_law, 1.0, 0.03) << "s = " << cs.rho_s / kRho;
+  }
+}
+
+TEST(validation_grain_forces, water_receives_the_settling_grains_weight_once_with_balanced_reaction) {
+  // At terminal velocity the water must receive the grain's weight m_s g: the reaction of the
+  // drag (= submerged weight) and of the buoyancy. Measured: the exchange's impulse and the
+  // force of the grain's cell through the pressure gradient (cell_force_on_water), at s = 2.65.
+  // exchange counts the buoyancy twice (once in each), field counts a whole cell of water's,
+  // balanced takes the cell's excess over the sphere back through the exchange.
+  const double weight = 2650.0 * kVol * kG;
+  double sum[3] = {0, 0, 0};
+  int m = 0;
+  for (const char* mode : {"exchange", "field", "balanced"}) {
+    const Settling f = settle(mode, 2650.0, 0.25, 0.45);
+    sum[m] = -(f.exchange.y() + f.cell.y());
+    std::printf("pressure_reaction = %s: w = %.4f m/s; on the water: exchange %.3e N + cell %.3e N = %.3e N, %.3f "
+                "times the grain's weight %.3e N\n",
+                mode, f.w, f.exchange.y(), f.cell.y(), -sum[m], sum[m] / weight, weight);
+    ++m;
+  }
+  EXPECT_GT(sum[0] / weight, 1.5) << "exchange: the buoyancy's reaction twice";
+  EXPECT_GT(sum[1] / weight, 1.2) << "field: a cell of water's buoyancy, (6/pi) times the sphere's";
+  EXPECT_NEAR(sum[2] / weight, 1.0, 0.10) << "balanced: the grain's weight";
+}
+
+namespace {
+struct Resting {
+  double rms = 0;        // time mean of the water's rms speed (m/s)
+  double floor = 0;      // time mean of the floor's pressure load Σ p l0² over its surface particles (N)
+  double window = 0;     // mean pressure on the floor particles within ±1.5 l0 of x = 0.095 m less that 5-9 l0 beside it (Pa)
+  double support = 0;    // time mean of the grain's contact reaction on the floor at rest, m_s g − F_p,z (N)
+};
+
+// A grain (or none) resting on the floor of a still tank 0.15 m deep, over [0.2, 1.2] s.
+Resting rest(bool grain, const std::string& reaction) {
+  const double t0 = 0.2, t1 = 1.2;
+  auto c = scour::scene::load_case(case_file("settling_grain.toml"),
+                                   {{"time.end", std::to_string(t1)},
+                                    {"sediment.pressure_reaction", "\"" + reaction + "\""}});
+  c.water[0].hi[1] = 0.15;
+  c.sediment_boxes[0].lo = {0.09, 0.0};  // the grain at (0.095, 0.005), on the floor particle below it
+  c.sediment_boxes[0].hi = {0.10, 0.01};
+  if (!grain) c.sediment_boxes.clear();
+  scour::coupling::Simulation<2> sim(tank_config(c), scour::scene::build_particles<2>(c));
+  Resting r;
+  double tw = 0;
+  const double l0 = 0.01;
+  while (sim.time() < t1 - 1e-12) {
+    const double before = sim.time();
+    sim.step(t1);
+    const double dt = sim.time() - before;
+    if (sim.time() < t0) continue;
+    const auto& p = sim.particles();
+    double u2 = 0, fl = 0, win = 0, far = 0;
+    int nw = 0, nwin = 0, nfar = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.kind[i] == scour::fluid::Kind::Water) u2 += p.velocity[i].squaredNorm(), ++nw;
+      if (p.kind[i] == scour::fluid::Kind::WallSurface && p.position[i].y() < 0 && p.position[i].y() > -l0 &&
+          p.position[i].x() > 0 && p.position[i].x() < 0.2) {
+        fl += p.pressure[i] * l0 * l0;
+        if (std::abs(p.position[i].x() - 0.095) < 1.5 * l0) win += p.pressure[i], ++nwin;
+        if (std::abs(p.position[i].x() - 0.095) > 5 * l0 && std::abs(p.position[i].x() - 0.095) < 9 * l0) far += p.pressure[i], ++nfar;
+      }
+    }
+    r.rms += dt * std::sqrt(u2 / nw);
+    r.floor += dt * fl;
+    r.window += dt * (win / nwin - far / nfar);
+    if (grain) {
+      const auto& g = sim.grains()->dem().grains();
+      for (std::size_t k = 0; k < g.size(); ++k)
+        if (!g.fixed[k]) {
+          const double m_s = 2650.0 * kVol;
+          r.support += dt * (m_s * kG - sim.grains()->pressure_force(k).y());
+        }
+    }
+    tw += dt;
+  }
+  r.rms /= tw, r.floor /= tw, r.window /= tw, r.support /= tw;
+  return r;
+}
+}  // namespace
+
+TEST(validation_grain_forces, grain_resting_on_the_floor_is_carried_with_its_submerged_weight_and_stirs_little) {
+  // "Under it": the floor. The force the floor receives from the grain is its contact reaction
+  // (the DEM statics of a grain at rest: m_s g − F_p); it must be the submerged weight, i.e.
+  // F_p the buoyancy ρ V g. The water's pressure on the floor particles under it (within
+  // ±1.5 l0), relative to the floor 5-9 l0 to either side, is printed: its noise in this MPS
+  // (tens of Pa between runs) is of the size of the submerged weight over three particles.
+  const Resting none = rest(false, "balanced");
+  const double submerged = (2650.0 - kRho) * kVol * kG;
+  for (const char* reaction : {"balanced", "exchange"}) {
+    const Resting r = rest(true, reaction);
+    std::printf("pressure_reaction = %s: rms water speed %.4f m/s (without the grain %.4f, ratio %.3f); contact "
+                "reaction %.5f N against the submerged weight %.5f N (ratio %.4f); pressure on the floor under it "
+                "relative to the floor beside it %.2f Pa (without the grain %.2f Pa; the submerged weight over three "
+                "particles: %.2f Pa)\n",
+                reaction, r.rms, none.rms, r.rms / none.rms, r.support, submerged, r.support / submerged, r.window,
+                none.window, submerged / (3 * 1e-4));
+    EXPECT_NEAR(r.support / submerged, 1.0, 0.05) << reaction;
+    EXPECT_LT(r.rms, 1.2 * none.rms) << reaction << ": the resting grain stirs the water";
+  }
+}
