@@ -224,8 +224,8 @@ TEST(restart, periodic_checkpoints_wait_for_the_wall_interval) {
 // histories, the resettlement clocks and the moved bed slots are in the checkpoint. Stopped
 // while grains are falling and in contact, and again while they settle; the resumed run
 // ends bit for bit as the uninterrupted one. (Only a few grains touch at a time: the first
-// stop must be a moment with contacts; with the store sorted in slices, fcb000c, t = 0.23 s
-// has none and 0.25 s has three.)
+// stop must be a moment with contacts; with the buoyancy's reaction counted once,
+// sediment.pressure_reaction = "balanced" in the case, t = 0.25 s has none and 0.29 s has three.)
 TEST(restart, dem_backfill_resumed_twice_is_bit_identical) {
   const std::string c = case_file("backfill.toml").string() + kQuiet +
                         " --set time.end=0.5 --set output.snapshot_interval=0.05 --set sediment.resettle_time=0.02";
@@ -235,11 +235,11 @@ TEST(restart, dem_backfill_resumed_twice_is_bit_identical) {
   EXPECT_GT(sa["n_resettled"].back(), 0) << "the test must cover resettlement";
   const scour::io::Archive mid = [&] {
     const auto m = scratch("restart_dem_m");
-    EXPECT_EQ(run_scour("run " + c + " --out " + m.string() + " --stop-at 0.25").code, 0);
+    EXPECT_EQ(run_scour("run " + c + " --out " + m.string() + " --stop-at 0.29").code, 0);
     return scour::io::read_archive(m / "checkpoint.h5");
   }();
   EXPECT_GT(mid.i64_at("dem.contact_ids").size(), 0u) << "the checkpoint must hold contact histories";
-  ASSERT_EQ(run_scour("run " + c + " --out " + b.string() + " --stop-at 0.25").code, 0);
+  ASSERT_EQ(run_scour("run " + c + " --out " + b.string() + " --stop-at 0.29").code, 0);
   ASSERT_EQ(run_scour("run --resume " + b.string() + " --quiet --stop-at 0.37").code, 0);
   const Result r = run_scour("run --resume " + b.string() + " --quiet");
   ASSERT_EQ(r.code, 0) << r.output;

@@ -184,7 +184,8 @@ TEST(scene_keys, every_field_names_a_key_of_the_table) {
 TEST(scene_keys, struct_defaults_are_the_table_defaults) {
   // Keys whose values are names (enums, flags by word): compared below, through a case.
   const std::set<std::string_view> named{"fluid.store_order", "solver.type", "wall[].fluid_side", "sediment.mode",
-                                         "erosion.shear_speed", "erosion.impact_difference", "erosion.release_velocity"};
+                                         "erosion.shear_speed", "erosion.impact_difference", "erosion.release_velocity",
+                                         "sediment.pressure_reaction"};
   for (const auto& f : fields()) {
     const KeySpec* k = scene::find_key(f.key);
     ASSERT_NE(k, nullptr) << f.key;
@@ -206,6 +207,7 @@ TEST(scene_keys, struct_defaults_are_the_table_defaults) {
   EXPECT_EQ(c.erosion.shear_absolute, s.c.erosion.shear_absolute);
   EXPECT_EQ(c.erosion.impact_difference, s.c.erosion.impact_difference);
   EXPECT_EQ(c.erosion.release, s.c.erosion.release);
+  EXPECT_EQ(c.grains.pressure_reaction, s.c.grains.pressure_reaction);
   // The preset keys: the paper preset is the Scheme struct's defaults.
   EXPECT_EQ(c.scheme, "paper");
   EXPECT_EQ(c.fluid.scheme.gradient, fluid::Scheme{}.gradient);
