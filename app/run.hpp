@@ -30,7 +30,7 @@ struct RunOptions {
 };
 
 // checkpoint.h5 layout version; a checkpoint of another version is refused (exit 2).
-inline constexpr int kCheckpointVersion = 2;  // 2: dem state, bed slots
+inline constexpr int kCheckpointVersion = 3;  // 2: dem state, bed slots; 3: dem pick positions, rejoin log
 
 // Exit codes of CONTRACT.md.
 enum Exit : int { kOk = 0, kBadInput = 2, kUnstable = 3, kIoFailure = 4, kInterrupted = 130 };

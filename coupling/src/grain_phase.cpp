@@ -78,6 +78,15 @@ GrainPhase::GrainPhase(const GrainParams& g, const FluidConstants& f)
                                                                                      sediment::sphere_mass(f.spacing, 1.0))),
            no_sleep()) {}
 
+double GrainPhase::cell_share() const {
+  switch (gp_.pressure_reaction) {
+    case PressureReaction::Exchange: return 0.0;
+    case PressureReaction::Field: return 1.0;
+    case PressureReaction::Balanced: return l0_ * l0_ * l0_ / vol_;  // a cell of water's buoyancy, 6/π F_p
+  }
+  return 0.0;
+}
+
 void GrainPhase::fit_pick_state() {
   const std::size_t n = dem_.grains().size();
   pick_.resize(n, V2::Zero());
@@ -292,8 +301,7 @@ int GrainPhase::run_substeps(const fluid::Particles<2>& p, double dt) {
   const double kw = dem_.contact().stiffness;
   const double cw = 2.0 * kWaterContactDamping * std::sqrt(kw * m_w_);
   const bool exchange_p = gp_.pressure_reaction == PressureReaction::Exchange;
-  // the share of F_p whose reaction the grain's cell in the pressure equation gives the water
-  const double cell_share = gp_.pressure_reaction == PressureReaction::Balanced ? l0_ * l0_ * l0_ / vol_ : 1.0;
+  const double share = cell_share();
   for (int s = 0; s < n; ++s) {
     for (std::size_t k = 0; k < ng; ++k) load_[k].setZero();
     // Two bodies: the water particle moves with the contact impulses it received so far in
@@ -342,9 +350,9 @@ int GrainPhase::run_substeps(const fluid::Particles<2>& p, double dt) {
       V2 f = fp_[k] + di_felice_drag<2>(slip, l0_, fc_.density, fc_.viscosity, eps_[k]) + m_a_ * af_[k];
       if (gp_.lift > 0) f += fl_[k];
       load_[k] += m_s_ * fc_.gravity + f;
-      // pressure_reaction = field: the grain's cell in the pressure equation gives the water
-      // the reaction of F_p; the exchange returns the rest
-      impulse_[k] += exchange_p ? V2(h * f) : V2(h * (f - cell_share * fp_[k]));
+      // pressure_reaction = field or balanced: the grain's cell in the pressure equation gives
+      // the water the reaction of cell_share() F_p; the exchange returns the rest
+      impulse_[k] += exchange_p ? V2(h * f) : V2(h * (f - share * fp_[k]));
     }
     dem_.step(V2::Zero(), sediment::ExternalLoad<2>{load_, {}});
   }
@@ -367,7 +375,8 @@ void GrainPhase::return_impulses(fluid::Particles<2>& p, const fluid::NeighbourL
   const double re2 = re_f_ * re_f_;
   for (std::size_t k = 0; k < g.size(); ++k) {
     if (g.fixed[k] || wet_[k] == Wetting::Dry) continue;
-    if (gp_.pressure_reaction != PressureReaction::Exchange) rep.pressure_on_grains += step_dt_ * fp_[k];
+    if (gp_.pressure_reaction != PressureReaction::Exchange)  // what the exchange leaves to the cell
+      rep.pressure_on_grains += (wet_[k] == Wetting::Pack ? 1.0 : cell_share()) * step_dt_ * fp_[k];
     if (wet_[k] == Wetting::Pack) {  // buoyancy in a pack without water in reach: nobody to give it back to
       rep.unmatched += impulse_[k];
       continue;

@@ -62,6 +62,9 @@ void expect_same_run(const fs::path& a, const fs::path& b) {
     EXPECT_EQ(lines(a / "bed.csv"), lines(b / "bed.csv"));
   }
   EXPECT_EQ(slurp(a / "particles.xmf"), slurp(b / "particles.xmf"));
+  if (fs::exists(a / "rejoined.csv")) {  // dem mode: the log of rejoined grains is restart state
+    EXPECT_EQ(slurp(a / "rejoined.csv"), slurp(b / "rejoined.csv"));
+  }
   EXPECT_FALSE(fs::exists(b / "checkpoint.h5.tmp"));
 }
 
@@ -228,11 +231,15 @@ TEST(restart, periodic_checkpoints_wait_for_the_wall_interval) {
 // sediment.pressure_reaction = "balanced" in the case, t = 0.25 s has none and 0.29 s has three.)
 TEST(restart, dem_backfill_resumed_twice_is_bit_identical) {
   const std::string c = case_file("backfill.toml").string() + kQuiet +
-                        " --set time.end=0.5 --set output.snapshot_interval=0.05 --set sediment.resettle_time=0.02";
+                        " --set time.end=0.5 --set output.snapshot_interval=0.05 --set sediment.resettle_time=0.02"
+                        // the pocket rule's state (pick positions, farthest distance, time moving) in the
+                        // checkpoint; every grain here falls farther than these before it lands
+                        " --set sediment.rejoin_distance=1 --set sediment.rejoin_time=0.3";
   const auto a = scratch("restart_dem_a"), b = scratch("restart_dem_b");
   ASSERT_EQ(run_scour("run " + c + " --out " + a.string()).code, 0);
   const Series sa = read_series(a / "series.csv");
   EXPECT_GT(sa["n_resettled"].back(), 0) << "the test must cover resettlement";
+  EXPECT_GT(lines(a / "rejoined.csv").size(), 1u) << "rejoined.csv lists the resettled grains";
   const scour::io::Archive mid = [&] {
     const auto m = scratch("restart_dem_m");
     EXPECT_EQ(run_scour("run " + c + " --out " + m.string() + " --stop-at 0.29").code, 0);

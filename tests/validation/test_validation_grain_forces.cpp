@@ -57,6 +57,7 @@ V2 cell_force_on_water(const scour::coupling::Simulation<2>& sim) {
 struct Settling {
   double w = 0;            // terminal velocity (m/s, downward positive)
   V2 exchange, cell;       // mean force on the water over the window (N): the exchange, the grain's cell
+  V2 on_grain;             // mean fluid force on the grain (N): exchanged + left to the cell
   double cell2 = 0;        // mean square of the cell's vertical force (N²)
   int steps = 0;
 };
@@ -71,6 +72,7 @@ Settling settle(const std::string& reaction, double rho_s, double t0, double t1)
   Settling r;
   r.exchange.setZero();
   r.cell.setZero();
+  r.on_grain.setZero();
   double tw = 0, zw0 = 0, zw1 = 0;
   while (sim.time() < t1 - 1e-12) {
     const double before = sim.time();
@@ -83,6 +85,7 @@ Settling settle(const std::string& reaction, double rho_s, double t0, double t1)
     if (tw == 0) zw0 = g.position[k].y();
     zw1 = g.position[k].y();
     r.exchange += sim.last_grains().impulse_on_water;
+    r.on_grain += sim.last_grains().impulse_on_grains + sim.last_grains().pressure_on_grains;
     const V2 fc = cell_force_on_water(sim);
     r.cell += dt * fc;
     r.cell2 += dt * fc.y() * fc.y();
@@ -90,6 +93,7 @@ Settling settle(const std::string& reaction, double rho_s, double t0, double t1)
     tw += dt;
   }
   r.exchange /= tw;
+  r.on_grain /= tw;
   r.cell /= tw;
   r.cell2 /= tw;
   std::printf("cell force: mean %.3e N, rms %.3e N, %d steps: standard error %.3e N (uncorrelated)\n", r.cell.y(),
@@ -126,9 +130,11 @@ TEST(validation_grain_forces, water_receives_the_settling_grains_weight_once_wit
   for (const char* mode : {"exchange", "field", "balanced"}) {
     const Settling f = settle(mode, 2650.0, 0.25, 0.45);
     sum[m] = -(f.exchange.y() + f.cell.y());
+    // the grain's side, whatever the form: at terminal velocity the fluid carries its weight
+    EXPECT_NEAR(f.on_grain.y() / weight, 1.0, 0.05) << mode;
     std::printf("pressure_reaction = %s: w = %.4f m/s; on the water: exchange %.3e N + cell %.3e N = %.3e N, %.3f "
-                "times the grain's weight %.3e N\n",
-                mode, f.w, f.exchange.y(), f.cell.y(), -sum[m], sum[m] / weight, weight);
+                "times the grain's weight %.3e N; the fluid on the grain %.3e N\n",
+                mode, f.w, f.exchange.y(), f.cell.y(), -sum[m], sum[m] / weight, weight, f.on_grain.y());
     ++m;
   }
   EXPECT_GT(sum[0] / weight, 1.5) << "exchange: the buoyancy's reaction twice";

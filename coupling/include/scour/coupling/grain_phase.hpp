@@ -74,8 +74,9 @@ struct GrainReport {
   Eigen::Vector2d impulse_on_water = Eigen::Vector2d::Zero();   // Σ m_w Δu given to the water (N s)
   Eigen::Vector2d unmatched = Eigen::Vector2d::Zero();          // impulse of grains without water (not applied)
   Eigen::Vector2d wall_on_water = Eigen::Vector2d::Zero();      // walls and bed on squeezed water (a wall reaction)
-  // pressure_reaction = field: the impulse of F_p on the grains, which the exchange does not
-  // return (the grains' cells in the pressure equation give the water its reaction)
+  // pressure_reaction = field or balanced: the part of the fluid impulse on the grains that the
+  // exchange leaves to the grains' cells in the pressure equation (cell_share() F_p dt; all of
+  // F_p for a grain in a pack): impulse_on_grains + pressure_on_grains is the whole impulse
   Eigen::Vector2d pressure_on_grains = Eigen::Vector2d::Zero();
 };
 
@@ -153,6 +154,10 @@ class GrainPhase {
   // ---- bookkeeping -------------------------------------------------------------------------
   void index_particles(const fluid::Particles<2>& p);
   void fit_pick_state();  // pick_, pick_far_, pick_time_ sized to the DEM store
+  // The share of F_p whose reaction the exchange leaves to the grain's cell in the pressure
+  // equation (docs/coupling.md §3): exchange 0 (it returns all of F_p, the cell gives its own
+  // on top), field 1, balanced l0³/V (the exchange takes back the cell's excess).
+  double cell_share() const;
   double step_dt_ = 0;    // the fluid step of the current step() (not state: set before use)
 
   GrainParams gp_;
