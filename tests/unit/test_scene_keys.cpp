@@ -106,6 +106,10 @@ const std::vector<Field>& fields() {
     field("sediment.cover_ratio", [](Structs& s) -> auto& { return s.c.grains.cover_ratio; }),
     field("sediment.added_mass", [](Structs& s) -> auto& { return s.c.grains.added_mass; }),
     field("sediment.fluid_radius", [](Structs& s) -> auto& { return s.c.grains.fluid_radius; }),
+    field("sediment.pressure_reaction", [](Structs& s) -> auto& { return s.c.grains.pressure_reaction; }, false),
+    field("sediment.lift", [](Structs& s) -> auto& { return s.c.grains.lift; }),
+    field("sediment.rejoin_distance", [](Structs& s) -> auto& { return s.c.grains.rejoin_distance; }),
+    field("sediment.rejoin_time", [](Structs& s) -> auto& { return s.c.grains.rejoin_time; }),
     field("sediment.density", [](Structs& s) -> auto& { return s.c.fluid.sediment_density; }),
     field("sediment.density", [](Structs& s) -> auto& { return s.c.grains.density; }),
     field("sediment_box[].stride", [](Structs& s) -> auto& { return s.sediment_box.stride; }, false),
@@ -194,7 +198,8 @@ TEST(scene_keys, struct_defaults_are_the_table_defaults) {
   // Keys whose values are names (enums, flags by word): compared below, through a case.
   const std::set<std::string_view> named{"fluid.store_order", "solver.type", "wall[].fluid_side", "sediment.mode",
                                          "erosion.shear_speed", "erosion.impact_difference", "erosion.release_velocity",
-                                         "erosion.normal", "erosion.window"};
+                                         "erosion.normal", "erosion.window",
+                                         "sediment.pressure_reaction"};
   for (const auto& f : fields()) {
     const KeySpec* k = scene::find_key(f.key);
     ASSERT_NE(k, nullptr) << f.key;
@@ -218,6 +223,7 @@ TEST(scene_keys, struct_defaults_are_the_table_defaults) {
   EXPECT_EQ(c.erosion.window, s.c.erosion.window);
   EXPECT_EQ(c.erosion.release, s.c.erosion.release);
   EXPECT_EQ(c.erosion.normal, s.c.erosion.normal);
+  EXPECT_EQ(c.grains.pressure_reaction, s.c.grains.pressure_reaction);
   // The preset keys: the paper preset is the Scheme struct's defaults.
   EXPECT_EQ(c.scheme, "paper");
   EXPECT_EQ(c.fluid.scheme.gradient, fluid::Scheme{}.gradient);

@@ -56,7 +56,7 @@ struct ErosionParams {
   bool shear_absolute = true;   // (9) compares |ū_b| (false: signed ū_b, flow towards +tangent only)
   ImpactDifference impact_difference = ImpactDifference::Window;
   bool full_window = true;      // a rule needs its whole averaging window sampled since exposure
-  ReleaseVelocity release = ReleaseVelocity::Rest;
+  ReleaseVelocity release = ReleaseVelocity::Flow;
   // The outward normal of the slope fit: up (the paper: always the upward one, wrong on
   // vertical and overhanging faces) or water (the side away from the bed particles around).
   BedNormal normal = BedNormal::Water;
