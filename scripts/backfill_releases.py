@@ -7,7 +7,7 @@ Usage: scripts/backfill_releases.py EXE OUTDIR [--jobs N] [--reuse]
 EXE is a built `scour`; each release runs on one thread (`--threads 1`), N of them at a time
 (default 2). The table (markdown, on stdout, and OUTDIR/releases.csv) has, per release, the
 final scour depth (last `scour_depth_max` of series.csv), the steepest deposit slope (the
-least-squares line through 5 consecutive columns of the final bed profile within
+least-squares line through 5 consecutive columns of the final sand surface (bed.csv z_sand) within
 0.08-0.22 m, as tests/validation/test_validation_coupling_long.cpp measures it), the grains
 whose final centre lies in the hole (0.1 < x < 0.2; bed particles that were grains), the
 resettled and still-moving grain counts, and whether the criterion (depth <= half the
@@ -82,7 +82,8 @@ def run_one(exe, outdir, reuse, k, shift):
     d0, d1 = float(rows[0]["scour_depth_max"]), float(last["scour_depth_max"])
     prof = {}
     with open(out / "bed.csv") as f:
-        for t, x, z in ((float(a["time"]), float(a["x"]), float(a["z_bed"])) for a in csv.DictReader(f)):
+        # the sand surface (runs made before it existed: the top of the bed particles)
+        for t, x, z in ((float(a["time"]), float(a["x"]), float(a.get("z_sand", a["z_bed"]))) for a in csv.DictReader(f)):
             prof.setdefault(t, []).append((x, z))
     profile = sorted(prof[max(prof)])
     slope = steepest_slope_deg(profile, 0.08, 0.22, 5)
