@@ -46,6 +46,19 @@ bool covered(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std
   }
   return false;
 }
+// Whether the place one spacing from bed particle i towards `side` (level) is taken by a DEM
+// grain within 0.9 spacings: a particle sent there would be driven into it (in the backfill
+// case a wall particle of the hole sent into the grains landing in its corner squeezed the
+// water between them to 56 m/s). Pickup-mode sediment is a heavy liquid that gives way.
+bool blocked(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std::size_t i, int side, double l0) {
+  const Vec2 to = p.position[i] + Vec2(side * l0, 0.0);
+  for (int j : list.of(i)) {
+    const auto k = static_cast<std::size_t>(j);
+    if (p.kind[k] != fluid::Kind::Sediment || !(p.flags[k] & fluid::flag::driven)) continue;
+    if ((p.position[k] - to).squaredNorm() < 0.81 * l0 * l0) return true;
+  }
+  return false;
+}
 }  // namespace
 
 int SlopeFailure::apply(fluid::Particles<2>& p, ErosionModel& erosion, const fluid::NeighbourList& list,
@@ -76,6 +89,7 @@ int SlopeFailure::apply(fluid::Particles<2>& p, ErosionModel& erosion, const flu
     int side = 0;
     if (s < 0 || slump_excess(x, z_, c, tan_phi, kSlumpWindow * l0_, &side) <= slack) continue;
     if (covered(p, list, static_cast<std::size_t>(bed.index(s)), l0_)) continue;
+    if (blocked(p, list, static_cast<std::size_t>(bed.index(s)), side, l0_)) continue;  // the next check tries again
     failing.emplace_back(s, side);
   }
   // Towards the low side, level: a kick along the slope would drive a crest grain into the

@@ -122,6 +122,12 @@ TEST(validation_slump, sixty_degree_flanks_relax_in_both_modes) {
                 mode.c_str(), s["n_pick_slump"].back(), s["n_pick_shear"].back() + s["n_pick_impact"].back(), a0, b0, a, b, floor, kRepose);
     EXPECT_LE(a, kRepose + 5) << "left flank steeper than repose + 5 deg";
     EXPECT_LE(b, kRepose + 5) << "right flank steeper than repose + 5 deg";
+    // dem: the grains hold a slope, and the flanks end at the angle of repose. (pickup: the
+    // heavy liquid spreads, and the flanks end far below it; printed above.)
+    if (mode == "dem") {
+      EXPECT_NEAR(a, kRepose, 5.0) << "left flank";
+      EXPECT_NEAR(b, kRepose, 5.0) << "right flank";
+    }
     // dem: the rims retreat, the far ends of the tank never move. pickup: the released
     // particles are a heavy liquid that holds no slope; it spreads over the floor and the
     // flanks keep failing above it until the deposit has filled the hole (in this tank, up to
