@@ -255,10 +255,7 @@ ErosionReport ErosionModel::apply(fluid::Particles<2>& p, const fluid::Neighbour
     release(p, static_cast<int>(s), e_.release == ReleaseVelocity::Flow ? flow_[s] : Vec2::Zero(), rep);
     (pick_[s] == Pick::Shear ? rep.picked_shear : rep.picked_impact)++;
   }
-  if (rep.picked_shear + rep.picked_impact > 0) {
-    slopes_dirty_ = true;
-    bed_.locate(p);  // picked particles are no longer bed
-  }
+  if (rep.picked_shear + rep.picked_impact > 0) bed_.locate(p);  // picked particles are no longer bed
   total_shear_ += rep.picked_shear;
   total_impact_ += rep.picked_impact;
   return rep;

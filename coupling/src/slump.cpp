@@ -29,7 +29,10 @@ double slump_excess(std::span<const double> x, std::span<const double> z, std::s
 }
 
 double slump_slack(double spacing, double tan_phi) {
-  const double step = std::sqrt(1.5 * 1.5 - 1.0) - 0.5;  // a one-layer step's larger half, as the gauge reads it
+  // A one-layer step's larger rise as the gauge reads it: the ball (radius R = kSlumpGauge l0)
+  // over the lower column rests on the upper column's top disc, one spacing across.
+  const double reach = kSlumpGauge + 0.5;
+  const double step = std::sqrt(reach * reach - 1.0) - kSlumpGauge + 0.5;
   return spacing * (std::max(step - tan_phi, 0.0) + 0.05);
 }
 

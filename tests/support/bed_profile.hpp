@@ -16,9 +16,10 @@
 
 namespace scour::testing {
 
-// Final profile (x, z_sand) of bed.csv, the sand surface (or with sand = false the top of the
-// bed particles, z_bed): the rows of its last time.
-inline std::vector<std::pair<double, double>> last_profile(const std::filesystem::path& file, bool sand = true) {
+// bed.csv (time,x,z_bed,z_sand) as (x, z) rows per time, z the sand surface z_sand (or with
+// sand = false the top of the bed particles, z_bed), each time's rows sorted by x.
+inline std::map<double, std::vector<std::pair<double, double>>> profiles(const std::filesystem::path& file,
+                                                                         bool sand = true) {
   std::ifstream in(file);
   std::string line;
   std::getline(in, line);  // header time,x,z_bed,z_sand
@@ -29,9 +30,14 @@ inline std::vector<std::pair<double, double>> last_profile(const std::filesystem
     char c;
     if (s >> t >> c >> x >> c >> zb >> c >> zs) by_time[t].emplace_back(x, sand ? zs : zb);
   }
-  auto p = by_time.empty() ? std::vector<std::pair<double, double>>{} : by_time.rbegin()->second;
-  std::sort(p.begin(), p.end());
-  return p;
+  for (auto& [t, p] : by_time) std::sort(p.begin(), p.end());
+  return by_time;
+}
+
+// The final profile of bed.csv: the rows of its last time.
+inline std::vector<std::pair<double, double>> last_profile(const std::filesystem::path& file, bool sand = true) {
+  const auto by_time = profiles(file, sand);
+  return by_time.empty() ? std::vector<std::pair<double, double>>{} : by_time.rbegin()->second;
 }
 
 // Steepest slope (degrees) of the least-squares line through `w` consecutive columns of the

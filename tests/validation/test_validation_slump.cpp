@@ -1,6 +1,7 @@
 // The slope check (slump.hpp, docs/theory.md "Slopes that slump") on cases/slumping_hole.toml:
 // a pre-dug hole with 60 degree flanks in still water relaxes in both modes, and the same hole
 // with 20 degree flanks, below the angle of repose, never moves.
+#include "../support/bed_profile.hpp"
 #include "../support/run_scour.hpp"
 
 #include <gtest/gtest.h>
@@ -16,20 +17,6 @@ using namespace scour::testing;
 namespace {
 
 constexpr double kRepose = 32.0;  // deg, the case's erosion.repose_angle
-
-// bed.csv as (x, z) rows of one column (z_bed or z_sand), per time.
-std::map<double, std::vector<std::pair<double, double>>> read_profiles(const fs::path& file, bool sand) {
-  std::map<double, std::vector<std::pair<double, double>>> by_time;
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line, "time,x,z_bed,z_sand");
-  while (std::getline(in, line)) {
-    double t, x, zb, zs;
-    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &zb, &zs) == 4) by_time[t].emplace_back(x, sand ? zs : zb);
-  }
-  return by_time;
-}
 
 // Angle (deg) of the least-squares line through the points of one flank (x below or above
 // x_mid) whose height lies between 20 % and 80 % of the way from the hole's floor to the
@@ -88,8 +75,12 @@ HoleRun run_hole(const fs::path& file, const std::string& mode, const std::strin
   EXPECT_EQ(r.code, 0) << r.output;
   HoleRun run;
   run.s = read_series(out / "series.csv");
-  run.sand = read_profiles(out / "bed.csv", true);
-  run.bed = read_profiles(out / "bed.csv", false);
+  std::ifstream head(out / "bed.csv");
+  std::string line;
+  std::getline(head, line);
+  EXPECT_EQ(line, "time,x,z_bed,z_sand");
+  run.sand = profiles(out / "bed.csv", true);
+  run.bed = profiles(out / "bed.csv", false);
   return run;
 }
 
@@ -105,7 +96,9 @@ TEST(validation_slump, sixty_degree_flanks_relax_in_both_modes) {
     // Still water: only the slope check moves the bed in dem mode. (In pickup mode the heavy
     // liquid that slumps into the hole stirs a flow of its own that picks a few particles:
     // printed, not asserted.)
-    if (mode == "dem") EXPECT_EQ(s["n_pick_shear"].back() + s["n_pick_impact"].back(), 0.0);
+    if (mode == "dem") {
+      EXPECT_EQ(s["n_pick_shear"].back() + s["n_pick_impact"].back(), 0.0);
+    }
     for (std::size_t i = 0; i < s.rows(); ++i)
       ASSERT_EQ(s["n_bed"][i] + s["n_sediment"][i] + s["n_removed"][i], s["n_bed"][0] + s["n_sediment"][0]);
     const auto& first = r.sand.begin()->second;
