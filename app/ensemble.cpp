@@ -265,6 +265,15 @@ int run_ensemble(const EnsembleOptions& opt) {
   if (opt.resume) {
     st = read_settings(dir);
     if (!fs::exists(dir / "case.toml")) throw scene::CaseError("--resume " + dir.string() + ": no case.toml there");
+    // Growing: members st.members+1..N run with their own seeds, so the grown ensemble is the
+    // one that -n N would have run from the start.
+    if (opt.members > 0 && opt.members < st.members)
+      throw scene::CaseError("ensemble --resume " + dir.string() + " -n " + std::to_string(opt.members) + ": it has " +
+                             std::to_string(st.members) + " members; an ensemble can grow, not shrink");
+    if (opt.members > st.members) {
+      st.members = opt.members;
+      write_settings(dir, st);
+    }
   } else {
     if (opt.members < 2) throw scene::CaseError("ensemble: -n " + std::to_string(opt.members) + ": expected at least 2 members");
     const scene::Case c = scene::load_case(opt.case_file, opt.sets);

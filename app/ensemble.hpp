@@ -27,7 +27,7 @@ inline constexpr double kEnsembleJitter = 0.01;
 struct EnsembleOptions {
   std::filesystem::path case_file;  // empty with resume
   std::vector<scene::Override> sets;
-  int members = 0;
+  int members = 0;  // with resume: 0 keeps the count, more grows the ensemble
   std::filesystem::path out;
   int jobs = 0;     // 0: as many as the cores (at most the members)
   int threads = 0;  // each member's threads; 0: cores / jobs

@@ -63,7 +63,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   ens->add_option("--set", sets, "Override a case key for every member (repeatable)");
   ens->add_flag("--quiet", quiet, "No progress line");
-  ens->add_option("--resume", ens_resume, "Finish the ensemble in DIR: finished members are kept, interrupted ones resume");
+  ens->add_option("--resume", ens_resume,
+                  "Finish the ensemble in DIR: finished members are kept, interrupted ones resume; with -n N, grow it to N members");
 
   try {
     cli.parse(argc, argv);
@@ -101,12 +102,13 @@ int main(int argc, char** argv) {
       eo.threads = member_threads;
       eo.quiet = quiet;
       if (!ens_resume.empty()) {
-        if (!case_file.empty() || !sets.empty() || members || !out_dir.empty()) {
-          std::fprintf(stderr, "scour: error: ensemble --resume %s: takes no case file, -n, --set or --out (it finishes DIR as it was started)\n",
+        if (!case_file.empty() || !sets.empty() || !out_dir.empty()) {
+          std::fprintf(stderr, "scour: error: ensemble --resume %s: takes no case file, --set or --out (it finishes DIR as it was started; -n N grows it to N members)\n",
                        ens_resume.c_str());
           return app::kBadInput;
         }
         eo.resume = true;
+        eo.members = members;  // 0: as many as it was started with
         eo.out = ens_resume;
         return app::run_ensemble(eo);
       }

@@ -193,6 +193,26 @@ TEST(app_ensemble, killed_ensemble_resumes_to_the_statistics_of_an_uninterrupted
   for (const char* m : {"001", "002", "003"}) EXPECT_EQ(positions(a / "members" / m), positions(b / "members" / m)) << m;
 }
 
+// --resume DIR -n N adds members N+1.. with their own seeds: a grown ensemble is the one that
+// -n N would have run, and it cannot shrink.
+TEST(app_ensemble, grown_ensemble_equals_one_started_with_that_many_members) {
+  const auto a = scratch("ensemble_three"), b = scratch("ensemble_grown");
+  const std::string args = "ensemble " + kCase + " --jobs 1 --quiet";
+  ASSERT_EQ(run_scour(args + " -n 3 --out " + a.string()).code, 0);
+  ASSERT_EQ(run_scour(args + " -n 2 --out " + b.string()).code, 0);
+  const std::string before = slurp(b / "members/001/series.csv");
+  const Result r = run_scour("ensemble --resume " + b.string() + " -n 3 --jobs 1 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(slurp(b / "members/001/series.csv"), before);  // finished members are kept
+  EXPECT_EQ(results_of(a), results_of(b));
+  EXPECT_NE(slurp(b / "summary.json").find("\"completed\": 3"), std::string::npos);
+  expect_statistics_of(b, {"001", "002", "003"});
+  const Result shrink = run_scour("ensemble --resume " + b.string() + " -n 2 --quiet");
+  EXPECT_EQ(shrink.code, 2) << shrink.output;
+  EXPECT_NE(shrink.output.find("can grow, not shrink"), std::string::npos) << shrink.output;
+  EXPECT_NE(slurp(b / "summary.json").find("\"completed\": 3"), std::string::npos);  // left as it was
+}
+
 TEST(app_ensemble, a_failing_member_is_excluded_and_named) {
   const auto e = scratch("ensemble_failing");
   const std::string args = "ensemble " + kCase + " -n 3 --jobs 1 --quiet";
