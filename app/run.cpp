@@ -120,15 +120,44 @@ double resident_bytes() {
 struct MemoryTrace {
   double before = 0;  // before the particles were built: the program and its libraries
   double early = 0;   // after the 100th step, every buffer allocated
+  double half = 0;    // at the first step past the middle of this part's simulated span
   double end = 0;
   long early_step = -1;
+  double half_time = -1;
   io::JsonObject json(std::size_t particles) const {
     io::JsonObject m;
     const double mib = 1.0 / (1024.0 * 1024.0);
     m.set("rss_before_mib", before * mib).set("rss_end_mib", end * mib);
     if (particles > 0 && end > before) m.set("bytes_per_particle", (end - before) / static_cast<double>(particles));
     if (early_step >= 0) m.set("rss_early_mib", early * mib).set("early_step", early_step).set("growth_mib", (end - early) * mib);
+    // Growth over the second half: a run that holds its buffers at their high-water mark
+    // after its first seconds reads 0 here, whatever it grew while it warmed up.
+    if (half_time >= 0)
+      m.set("rss_half_mib", half * mib).set("half_time", half_time).set("growth_second_half_mib", (end - half) * mib);
     return m;
+  }
+};
+
+// summary.json "steady": the cost per particle-step from the first step past a fifth of this
+// part's simulated span to its end, without the start-up (first allocations and their page
+// faults, a first pressure from rest), which in short runs of many particles is most of the
+// wall time.
+struct SteadyCost {
+  double from_time = -1, wall = 0, particle_steps = 0;
+  long step = 0, iterations = 0;
+  void mark(double t, double wall_now, const RunStats& st, long steps) {
+    from_time = t, wall = wall_now, particle_steps = st.particle_steps, step = steps, iterations = st.total_iterations;
+  }
+  void add_to(io::JsonObject& s, double wall_end, const RunStats& st, long steps) const {
+    const double ps = st.particle_steps - particle_steps;
+    if (from_time < 0 || steps <= step || ps <= 0) return;
+    io::JsonObject o;
+    o.set("from_time", from_time)
+        .set("from_step", step)
+        .set("steps", steps - step)
+        .set("us_per_particle_step", 1e6 * (wall_end - wall) / ps)
+        .set("mean_ppe_iterations", double(st.total_iterations - iterations) / double(steps - step));
+    s.set("steady", o);
   }
 };
 
@@ -142,7 +171,8 @@ struct RunEnd {
 template <int D>
 void write_summary(const scene::Case& c, const RunOptions& opt, const coupling::Simulation<D>& sim,
                    const coupling::Counts& start_counts, const RunStats& stats, std::size_t snapshots,
-                   std::size_t checkpoints, const RunEnd& end, double wall_s, const MemoryTrace& memory) {
+                   std::size_t checkpoints, const RunEnd& end, double wall_s, const MemoryTrace& memory,
+                   const SteadyCost& steady) {
   const auto& tm = sim.fluid().times();
   io::JsonObject phases;
   phases.set("grid", tm.grid).set("explicit", tm.explicit_forces).set("pnd", tm.pnd).set("assembly", tm.assembly)
@@ -185,6 +215,7 @@ void write_summary(const scene::Case& c, const RunOptions& opt, const coupling::
       .set("checkpoints", checkpoints)
       .set("memory", memory.json(sim.particles().size()))
       .set("exit", end.state);
+  steady.add_to(s, wall_s, stats, sim.steps());
   if (c.fluid.scheme.turbulence == fluid::Turbulence::Sps) s.set("eddy_viscosity_max", sim.fluid().peak_eddy_viscosity());
   if (!end.message.empty()) s.set("message", end.message);
   io::write_text_atomic(opt.out / "summary.json", s.dump() + "\n");
@@ -256,6 +287,9 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   RunEnd end;
   constexpr long kEarlyStep = 100;  // steps of this part of the run before memory is first read
   long steps_here = 0;
+  const double half_way = 0.5 * (sim.time() + std::min(c.time_end, opt.stop_at));
+  const double steady_from = sim.time() + 0.2 * (std::min(c.time_end, opt.stop_at) - sim.time());
+  SteadyCost steady;
   try {
     while (sim.time() < c.time_end - eps) {
       if (g_stop_requested) {
@@ -270,6 +304,9 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
       opt.governor->poll();
       stats.count_step(last, configured_solver, sim.particles().size(), sim.last_dt_limit());
       if (memory.early_step < 0 && ++steps_here == kEarlyStep) memory.early = resident_bytes(), memory.early_step = sim.steps();
+      if (steady.from_time < 0 && sim.time() >= steady_from) steady.mark(sim.time(), wall(), stats, sim.steps());
+      if (memory.half_time < 0 && memory.early_step >= 0 && sim.time() >= half_way)
+        memory.half = resident_bytes(), memory.half_time = sim.time();
       const auto t_out = Clock::now();
       const OutputSchedule::Due due = schedule.due(sim.time());
       if (due.row) output.write_row(last, wall());
@@ -297,7 +334,7 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
 
   const double wall_s = wall();
   memory.end = resident_bytes();
-  write_summary(c, opt, sim, start_counts, stats, output.snapshots(), checkpointer.written(), end, wall_s, memory);
+  write_summary(c, opt, sim, start_counts, stats, output.snapshots(), checkpointer.written(), end, wall_s, memory, steady);
   write_rejoined(opt, sim);
   if (!opt.quiet && end.state == "completed")
     std::fprintf(stderr, "scour: %s: %ld steps, %.4g s simulated in %.1f s; output in %s\n", c.name.c_str(),

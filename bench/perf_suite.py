@@ -3,7 +3,7 @@
 
     /usr/bin/python3 bench/perf_suite.py [--quick] [--only phases,scaling,solvers,skips,output]
                                          [--threads-list 1,2] [--csv-dir DIR] [--list] [--no-plot]
-                                         [--scaling-l0 0.005,0.0025,...]
+                                         [--scaling-l0 0.005,0.0025,...] [--scaling-end T]
 
 Every run is a child `scour run CASE --quiet --out out/perf/NAME --threads N --set ...`
 (SCOUR_EXE=path picks the executable, default <repo>/build/app/scour). Its summary.json
@@ -21,7 +21,10 @@ after its 100th step; 0 for dry runs, which write none). Sections:
            (about 2-2.5 min each on 2 threads).                     -> perf_phases.csv
   scaling  dam break at l0 = 5, 2.5, 1.6, 1.1, 0.64 mm (about 4.5e3 .. 2.1e5 particles), the
            first 0.03 s (some tens of steps), threads 1 and 2, solvers cg-jacobi, cg-ssor, cg-amg:
-           µs per particle-step, solve share, iterations, kB per particle. -> perf_scaling.csv
+           µs per particle-step, solve share, iterations, kB per particle, and the steady cost
+           without the start-up (summary.json "steady": from a fifth of the simulated span on).
+           --scaling-end sets the simulated time (e.g. 0.005 at 1e6 particles).
+                                                                -> perf_scaling.csv
   solvers  cg-jacobi, cg-ssor, cg-ic, cholmod, cg-amg and auto end to end on the dam break at 5,
            2.5 and 1.6 mm (first 0.05 s), 2 threads; `fastest` marks the quickest of the five
            solvers of each size and thread count, `wall_vs_fastest` gives every run's time
@@ -189,6 +192,14 @@ def run(job):
     for p in PHASES:
         row[f"{p}_s"] = round(ph[p], 4)
         row[f"{p}_share"] = round(ph[p] / wall, 4) if wall else 0
+    # The cost per particle-step split into the pressure solve and the rest of the step, and
+    # the solve's cost per particle and iteration: what scaling with size reads.
+    ps_count = ups and wall and wall / (ups * 1e-6)  # particle-steps
+    if ps_count:
+        row["solve_us_per_particle_step"] = round(1e6 * ph["solve"] / ps_count, 4)
+        row["rest_us_per_particle_step"] = round(1e6 * (wall - ph["solve"]) / ps_count, 4)
+        its = num(s, "mean_ppe_iterations")
+        row["solve_ns_per_particle_iteration"] = round(1e9 * ph["solve"] / (ps_count * its), 3) if its else 0
     other = max(0.0, wall - sum(ph.values())) if s.get("phase_seconds") else 0.0
     row["other_s"], row["other_share"] = round(other, 4), round(other / wall, 4) if wall else 0
     sk = s.get("skipped", [])
@@ -200,6 +211,8 @@ def run(job):
     ps = s.get("ppe_solves", {})
     row["ppe_solves"] = "; ".join(f"{k} {v}" for k, v in ps.items()) if isinstance(ps, dict) else ""
     row["ppe_probes"] = int(num(s, "ppe_probes"))
+    if job.section == "scaling":
+        row.update(steady_cost(s))
     return row
 
 
@@ -264,22 +277,36 @@ SCALING_L0 = [0.005, 0.0025, 0.0016, 0.0011, 0.00064]
 
 def dam_break_job(section, l0, solver, end, threads):
     """A short dam break at spacing l0 with one solver, snapshots off."""
-    return Job(section, f"dam_break_{l0 * 1000:g}mm_{solver}", "dam_break.toml",
-               [f"particles.spacing={l0}", f"time.end={end}", f"solver.type={solver}",
-                "output.snapshot_interval=1e6"], threads)
+    sets = [f"particles.spacing={l0}", f"time.end={end}", f"solver.type={solver}", "output.snapshot_interval=1e6"]
+    return Job(section, f"dam_break_{l0 * 1000:g}mm_{solver}", "dam_break.toml", sets, threads)
+
+
+def steady_cost(s):
+    """The run's cost per particle-step without its start-up (summary.json "steady": from the
+    first step past a fifth of the simulated span to the end). The first steps of a run pay
+    for its allocations (page faults on every buffer) and for a first pressure from rest; at
+    1e6 particles they are most of a short run's time."""
+    st = s.get("steady") if isinstance(s.get("steady"), dict) else {}
+    if not st:
+        return {}
+    return {"steady_from_step": int(num(st, "from_step")), "steady_steps": int(num(st, "steps")),
+            "steady_us_per_particle_step": round(num(st, "us_per_particle_step"), 4),
+            "steady_ppe_iterations": round(num(st, "mean_ppe_iterations"), 2)}
 
 
 def scaling_jobs(a, threads):
     l0s = SCALING_L0[:2] if a.quick else SCALING_L0
     if a.scaling_l0:
         l0s = a.scaling_l0
-    end = "0.005" if a.quick else "0.03"
+    end = a.scaling_end or ("0.005" if a.quick else "0.03")
     solvers = a.scaling_solvers or ["cg-jacobi", "cg-ssor", "cg-amg"]
     return [dam_break_job("scaling", l0, solver, end, t) for l0 in l0s for solver in solvers for t in threads]
 
 
 SCALING_COLS = [("label", 26), ("threads", 3), ("particles", 7), ("steps", 5), ("wall_s", 8),
-                ("us_per_particle_step", 7), ("solve_share", 6), ("mean_ppe_iterations", 6), ("peak_rss_kb", 8),
+                ("us_per_particle_step", 7), ("steady_us_per_particle_step", 7), ("rest_us_per_particle_step", 7),
+                ("solve_share", 6),
+                ("mean_ppe_iterations", 6), ("peak_rss_kb", 8),
                 ("kb_per_particle", 6)]
 
 SOLVERS = ["cg-jacobi", "cg-ssor", "cg-ic", "cholmod", "cg-amg", "auto"]
@@ -418,7 +445,11 @@ def output_finish(table):
 
 SPEC = {  # name: (jobs, printed columns, section CSV columns, finish)
     "phases": (phases_jobs, PHASES_COLS, COMMON + PHASE_COLS + ["skipped"], None),
-    "scaling": (scaling_jobs, SCALING_COLS, COMMON + ["solve_share", "solve_s"] + PHASE_COLS, None),
+    "scaling": (scaling_jobs, SCALING_COLS, COMMON + ["solve_share", "solve_s", "solve_us_per_particle_step",
+                                                      "rest_us_per_particle_step", "solve_ns_per_particle_iteration",
+                                                      "steady_from_step", "steady_steps", "steady_us_per_particle_step",
+                                                      "steady_ppe_iterations"]
+                + PHASE_COLS, None),
     "solvers": (solvers_jobs, SOLVERS_COLS, COMMON + ["fastest", "wall_vs_fastest", "solve_s", "solve_share"] + PHASE_COLS,
                 solvers_finish),
     "multigrid": (multigrid_jobs, MULTIGRID_COLS, COMMON + ["solve_s", "solve_share"] + PHASE_COLS, None),
@@ -448,9 +479,18 @@ def main():
     ap.add_argument("--no-plot", action="store_true", help="don't run scripts/plot_perf.py at the end")
     ap.add_argument("--scaling-l0", default="", help="spacings (m) of the scaling section, e.g. 0.005,0.0025 "
                                                      "(default " + ",".join(f"{l:g}" for l in SCALING_L0) + ")")
+    ap.add_argument("--scaling-end", default="", help="simulated time (s) of each scaling run (default 0.03; "
+                                                      "e.g. 0.001 for some tens of steps at 1e6 particles)")
     ap.add_argument("--scaling-solvers", default="", help="solvers of the scaling section, e.g. cg-ssor,cg-amg "
                                                           "(default cg-jacobi,cg-ssor,cg-amg)")
     a = ap.parse_args()
+    if a.scaling_end:
+        try:
+            ok = float(a.scaling_end) > 0
+        except ValueError:
+            ok = False
+        if not ok:
+            ap.error("--scaling-end takes a positive time in seconds, e.g. 0.001")
     a.scaling_solvers = [v for v in a.scaling_solvers.split(",") if v]
     if any(v not in SOLVERS for v in a.scaling_solvers):
         ap.error("--scaling-solvers: choose from " + ",".join(SOLVERS))

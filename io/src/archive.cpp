@@ -82,6 +82,7 @@ void write_archive(const std::filesystem::path& path, const Archive& a) {
     ::fsync(fileno(fp));
     std::fclose(fp);
   }
+  H5garbage_collect();  // HDF5's own free lists, as after a snapshot (snapshot.cpp)
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw IoError(path.string() + ": cannot replace (" + ec.message() + ")");

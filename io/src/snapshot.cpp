@@ -130,6 +130,14 @@ SnapshotWriter::SnapshotWriter(const std::filesystem::path& dir, std::size_t kee
 }
 
 void SnapshotWriter::write(const Frame& fr) {
+  write_frame(fr);
+  // HDF5 keeps the blocks it freed on free lists of their own, one per block size. Snapshots
+  // of an open case have a new particle count each time, so those lists grew with the run
+  // (heaptrack, seawall 10 mm: +215 kB of live heap from 0.6 to 2.0 s); returned here.
+  H5garbage_collect();
+}
+
+void SnapshotWriter::write_frame(const Frame& fr) {
   const auto h5 = dir_ / "particles.h5";
   Handle f{open_file(h5, H5F_ACC_RDWR), H5Fclose};
   if (f.id < 0) throw IoError(h5.string() + ": cannot open for writing");

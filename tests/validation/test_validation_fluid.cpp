@@ -128,6 +128,13 @@ TEST(validation_fluid, memory_is_reported_and_does_not_grow_with_run_length) {
   EXPECT_GT(early, 0.0);
   EXPECT_LE(end - early, 0.5);
   EXPECT_NEAR(number("growth_mib"), end - early, 1e-9);
+  // The second half of the run (from the first step past 0.5 s) against its end.
+  const double half = number("rss_half_mib");
+  EXPECT_GE(half, early);
+  EXPECT_GE(number("half_time"), 0.5);
+  EXPECT_LT(number("half_time"), 0.52);
+  EXPECT_NEAR(number("growth_second_half_mib"), end - half, 1e-9);
+  EXPECT_LE(end - half, 0.25);
   EXPECT_GT(per, 100.0);  // a particle's state alone (position, velocity, pressure, PND, ...) is ~70 bytes
 }
 

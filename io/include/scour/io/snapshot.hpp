@@ -42,6 +42,7 @@ class SnapshotWriter {
     double time;
     std::size_t n;
   };
+  void write_frame(const Frame& f);
   void write_xdmf() const;
   std::filesystem::path dir_;
   std::vector<Entry> entries_;
