@@ -501,11 +501,26 @@ void FluidSolver<D>::mark_pore_water(const Particles<D>& p) {
   const double re = params_.re_pnd * l0;
   const double re2 = re * re;
   pore_.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
+  const NeighbourList& list = list_within(re);
+  // Only water with a grain inside r_e can be pore water: that is looked for first, without
+  // the weights, and most water has none (the dem seawall: the pass was 5 % of the step,
+  // serial). Each row writes its own flag, so the rows run in parallel with the same result.
+#pragma omp parallel for schedule(static, kParticleChunk)
+  for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
     if (p.kind[i] != Kind::Water) continue;
+    bool near_grain = false;
+    for (int j : list.of(i)) {
+      const auto jj = static_cast<std::size_t>(j);
+      if ((p.flags[jj] & flag::driven) && (p.position[jj] - p.position[i]).squaredNorm() < re2) {
+        near_grain = true;
+        break;
+      }
+    }
+    if (!near_grain) continue;
     double all = 0, solid = 0;
     bool grain = false;
-    for (int j : list_within(re).of(i)) {
+    for (int j : list.of(i)) {
       const auto jj = static_cast<std::size_t>(j);
       const double r2 = (p.position[jj] - p.position[i]).squaredNorm();
       if (r2 >= re2) continue;
