@@ -7,6 +7,8 @@ usage: bench/scour_cost_error.py LABEL:MODE:SPACING_MM=DIR [...] [--list FILE.to
 Every DIR is the output of one `scour ensemble` of one case (its summary.json, ensemble.csv
 and members/NNN/ run directories); nothing is run. --list reads the same specs from a file,
 TOML `[[ensemble]]` tables or a JSON list of objects, with keys label, mode, spacing_mm, dir.
+A MODE written MODE+VARIANT (pickup+accurate: another fluid preset) is set against the
+finest plain MODE ensemble and drawn in its panel as points of its own.
 
 Per ensemble it reports: members completed; the mean wall time of a member and the mean
 thread-seconds of a member (wall x the member's mean thread count, so that runs on different
@@ -142,10 +144,19 @@ def reduce_ensemble(e, probe):
     }
 
 
+def base(mode):
+    """A mode written MODE+VARIANT (e.g. pickup+accurate, another fluid preset) is measured
+    against the reference of MODE and drawn in MODE's panel, as points of its own."""
+    return mode.split("+", 1)[0]
+
+
 def against_reference(rows):
-    for mode in dict.fromkeys(r["mode"] for r in rows):
-        group = [r for r in rows if r["mode"] == mode]
-        ref = min(group, key=lambda r: r["spacing_mm"])
+    for mode in dict.fromkeys(base(r["mode"]) for r in rows):
+        plain = [r for r in rows if r["mode"] == mode]
+        if not plain:
+            sys.exit(f"scour_cost_error: mode {mode}: variants given but no plain {mode} ensemble to refer them to")
+        ref = min(plain, key=lambda r: r["spacing_mm"])
+        group = [r for r in rows if base(r["mode"]) == mode]
         for r in group:
             r["reference_mm"] = ref["spacing_mm"]
             r["is_reference"] = int(r is ref)
@@ -175,7 +186,7 @@ def write_csv(rows, path):
 
 
 def print_table(rows):
-    ref = {r["mode"]: r["spacing_mm"] for r in rows if r["is_reference"]}
+    ref = {base(r["mode"]): r["spacing_mm"] for r in rows if r["is_reference"]}
     fine = " / ".join(sorted({f"{v:g} mm" for v in ref.values()}))
     print(f"| mode | spacing | members | wall per member (s) | µs / particle-step | final D_s (m): mean ± 95 % "
           f"| \\|mean − {fine} mean\\| (m) | relative to {fine} | {fine} mean inside the interval "
@@ -192,12 +203,23 @@ def print_table(rows):
 
 
 def plot(rows, path, probe, note):
-    modes = list(dict.fromkeys(r["mode"] for r in rows))
+    modes = list(dict.fromkeys(base(r["mode"]) for r in rows))
     fig, axes = plt.subplots(1, len(modes), figsize=(6.0 * len(modes), 4.4), squeeze=False, sharey=True)
     for ax, mode in zip(axes[0], modes):
+        for k, variant in enumerate(dict.fromkeys(r["mode"] for r in rows if base(r["mode"]) == mode and r["mode"] != mode)):
+            vr = [r for r in rows if r["mode"] == variant]
+            name = variant.split("+", 1)[1]
+            ax.plot([r["wall_per_member_s"] for r in vr], [r["final_ci95_m"] for r in vr], "D", color="C0", mfc="none",
+                    label=f"{name}: 95 % half-width", markersize=7)
+            ax.plot([r["wall_per_member_s"] for r in vr], [r["dist_final_m"] for r in vr], "D", color="C3", mfc="none",
+                    label=f"{name}: |mean − finest mean|", markersize=7)
+            for r in vr:
+                ax.annotate(f"{name} {r['spacing_mm']:g} mm", (r["wall_per_member_s"], r["final_ci95_m"]),
+                            textcoords="offset points", xytext=(6, -3), fontsize=7, color="C0")
         group = sorted((r for r in rows if r["mode"] == mode), key=lambda r: r["wall_per_member_s"])
-        x = [r["wall_per_member_s"] for r in group]
-        ax.plot(x, [r["final_ci95_m"] for r in group], "o-", color="C0", label="95 % half-width of the mean")
+        x = [r["wall_per_member_s"] for r in rows if base(r["mode"]) == mode]
+        ax.plot([r["wall_per_member_s"] for r in group], [r["final_ci95_m"] for r in group], "o-", color="C0",
+                label="95 % half-width of the mean")
         coarse = [r for r in group if not r["is_reference"]]
         ax.plot([r["wall_per_member_s"] for r in coarse], [r["dist_final_m"] for r in coarse], "s--",
                 color="C3", label="|mean − finest mean|")
@@ -221,7 +243,7 @@ def plot(rows, path, probe, note):
         ax.set_title(f"{mode}: final {probe}, reference {group[0]['reference_mm']:g} mm")
         ax.set_xlabel("wall time per member (s, log)")
         ax.grid(alpha=0.3, which="both")
-        ax.legend(loc="upper left", fontsize=8)
+        ax.legend(loc="best", fontsize=7)
     axes[0][0].set_ylabel("m")
     if note:
         fig.text(0.5, 0.01, note, ha="center", fontsize=7.5)
@@ -240,8 +262,8 @@ def main():
                     "(a shared machine)", help="a line under the figure on how the wall times were taken")
     a = ap.parse_args()
     rows = against_reference([reduce_ensemble(e, a.probe) for e in read_specs(a)])
-    order = list(dict.fromkeys(r["mode"] for r in rows))  # modes in the order given, coarse to fine
-    rows.sort(key=lambda r: (order.index(r["mode"]), -r["spacing_mm"]))
+    order = list(dict.fromkeys(base(r["mode"]) for r in rows))  # modes in the order given, coarse to fine
+    rows.sort(key=lambda r: (order.index(base(r["mode"])), -r["spacing_mm"], r["mode"] != base(r["mode"])))
     for r in rows:
         if r["members_resumed"]:
             print(f"scour_cost_error: {r['label']}: {r['members_resumed']} member(s) resumed; "
