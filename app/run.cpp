@@ -287,8 +287,9 @@ int run_dim(const scene::Case& c, const RunOptions& opt) {
   RunEnd end;
   constexpr long kEarlyStep = 100;  // steps of this part of the run before memory is first read
   long steps_here = 0;
-  const double half_way = 0.5 * (sim.time() + std::min(c.time_end, opt.stop_at));
-  const double steady_from = sim.time() + 0.2 * (std::min(c.time_end, opt.stop_at) - sim.time());
+  const double part_end = std::min(c.time_end, opt.stop_at);  // where this part of the run stops
+  const double half_way = 0.5 * (sim.time() + part_end);
+  const double steady_from = sim.time() + 0.2 * (part_end - sim.time());
   SteadyCost steady;
   try {
     while (sim.time() < c.time_end - eps) {

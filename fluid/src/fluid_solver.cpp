@@ -509,28 +509,23 @@ void FluidSolver<D>::mark_pore_water(const Particles<D>& p) {
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     if (p.kind[i] != Kind::Water) continue;
-    bool near_grain = false;
-    for (int j : list.of(i)) {
+    auto grain_in_reach = [&](int j) {
       const auto jj = static_cast<std::size_t>(j);
-      if ((p.flags[jj] & flag::driven) && (p.position[jj] - p.position[i]).squaredNorm() < re2) {
-        near_grain = true;
-        break;
-      }
-    }
-    if (!near_grain) continue;
+      return p.kind[jj] != Kind::Water && (p.flags[jj] & flag::driven) &&
+             (p.position[jj] - p.position[i]).squaredNorm() < re2;
+    };
+    const auto row = list.of(i);
+    if (std::none_of(row.begin(), row.end(), grain_in_reach)) continue;
     double all = 0, solid = 0;
-    bool grain = false;
-    for (int j : list.of(i)) {
+    for (int j : row) {
       const auto jj = static_cast<std::size_t>(j);
       const double r2 = (p.position[jj] - p.position[i]).squaredNorm();
       if (r2 >= re2) continue;
       const double w = weight(std::max(std::sqrt(r2), kMinDistanceRatio * l0), re);
       all += w;
-      if (p.kind[jj] == Kind::Water) continue;
-      solid += w;
-      if (p.flags[jj] & flag::driven) grain = true;
+      if (p.kind[jj] != Kind::Water) solid += w;
     }
-    pore_[i] = grain && solid >= kPoreSolidFraction * all;
+    pore_[i] = solid >= kPoreSolidFraction * all;
   }
 }
 
