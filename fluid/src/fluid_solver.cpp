@@ -640,6 +640,11 @@ void FluidSolver<D>::predicted_density(Particles<D>& p, StepReport& rep) {
   const double l0 = params_.spacing;
   particle_number_density<D>(p.position, list_within(params_.re_pnd * l0), params_.re_pnd * l0, l0, p.pnd);
   detect_surface(p);
+  if (holds_surface_pressure()) {
+    surface_p_.resize(n);
+    surface_pressure<D>(p.position, list_within(params_.re_pnd * l0), params_.re_pnd * l0, l0, dirichlet_, moving_, density_,
+                        gravity_, surface_p_);
+  }
   source_pnd_ = std::any_of(p.flags.begin(), p.flags.end(), [](std::uint8_t f) { return f & flag::driven; });
   if (!source_pnd_) return;
   pnd_source_.assign(p.pnd.begin(), p.pnd.end());
@@ -672,6 +677,7 @@ void FluidSolver<D>::assemble_pressure(const Particles<D>& p, double dt) {
                               source_pnd_ ? std::span<const std::uint8_t>(sourceless_) : std::span<const std::uint8_t>(),
                               params_.re_pnd * l0, ref_pnd_.n0, l0, dt};
   sources::find<D>(params_.scheme.source)(args, source_terms_, in, div);
+  if (holds_surface_pressure()) in.dirichlet_pressure = surface_p_;
   assemble_ppe<D>(p.position, grid_.list(), unknown_, dirichlet_, density_,
                   source_pnd_ ? std::span<const double>(pnd_source_) : std::span<const double>(p.pnd), div, in, ppe_);
   ppe_.x.resize(static_cast<Eigen::Index>(ppe_.particle_of.size()));
@@ -698,7 +704,7 @@ void FluidSolver<D>::check_solve(StepReport& rep, double time) {
   }
 }
 
-// The solved pressure into the store (0 at the surface and at particles without a row;
+// The solved pressure into the store (at the surface 0 or its held pressure, 0 at particles without a row;
 // clamped at 0 if the scheme says so), the free-surface flags, and the pressure-gradient
 // correction of velocity and position. Returns the number of surface particles.
 template <int D>
@@ -706,12 +712,13 @@ int FluidSolver<D>::correct(Particles<D>& p, double dt) {
   const std::size_t n = p.size();
   const double l0 = params_.spacing;
   const bool clamp = params_.scheme.clamp_negative_pressure;
+  const bool hold = holds_surface_pressure();
   int surface = 0;
 #pragma omp parallel for schedule(static, kParticleChunk) reduction(+ : surface)
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const int k = ppe_.unknown_of[i];
-    double v = k >= 0 ? ppe_.x[k] : 0.0;
+    double v = k >= 0 ? ppe_.x[k] : (dirichlet_[i] && hold ? surface_p_[i] : 0.0);
     if (clamp && v < 0) v = 0;
     p.pressure[i] = v;
     p.flags[i] = static_cast<std::uint8_t>((p.flags[i] & ~flag::free_surface) |

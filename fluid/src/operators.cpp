@@ -51,6 +51,28 @@ void neighbour_count(std::span<const Vec<D>> x, const NeighbourList& nl, double 
 }
 
 template <int D>
+void surface_pressure(std::span<const Vec<D>> x, const NeighbourList& nl, double re, double l0,
+                      std::span<const std::uint8_t> surface, std::span<const std::uint8_t> moving,
+                      std::span<const double> density, const Vec<D>& g, std::span<double> out) {
+#pragma omp parallel for schedule(static, kParticleChunk)
+  for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    out[i] = 0.0;
+    if (!surface[i] || !moving[i]) continue;
+    Vec<D> inward = Vec<D>::Zero();  // Σ_j r_ij w: towards the neighbours
+    for (int j : nl.of(i)) {
+      const Vec<D> rij = x[j] - x[i];
+      const double r = rij.norm();
+      if (r > 0) inward += weight(r, re) * rij;
+    }
+    const double len = inward.norm();
+    if (len == 0) continue;
+    // -g·n̂ with n̂ = -inward/len: g·inward/len.
+    out[i] = density[i] * std::max(0.0, g.dot(inward) / len) * 0.5 * l0;
+  }
+}
+
+template <int D>
 void gradient(std::span<const Vec<D>> x, const NeighbourList& nl, std::span<const double> phi,
               std::span<const std::uint8_t> use, std::span<const std::uint8_t> want, double re,
               double n0, double l0, Gradient form, std::span<Vec<D>> out, bool corrected,
@@ -267,6 +289,10 @@ void shifting_displacement(std::span<const Vec<D>> x, const NeighbourList& nl,
                                            double, std::span<double>);                            \
   template void neighbour_count<D>(std::span<const Vec<D>>, const NeighbourList&, double,         \
                                    std::span<int>);                                               \
+  template void surface_pressure<D>(std::span<const Vec<D>>, const NeighbourList&, double, double,  \
+                                    std::span<const std::uint8_t>, std::span<const std::uint8_t>,   \
+                                    std::span<const double>,                                        \
+                                    const Vec<D>&, std::span<double>);                              \
   template void gradient<D>(std::span<const Vec<D>>, const NeighbourList&,                        \
                             std::span<const double>, std::span<const std::uint8_t>,               \
                             std::span<const std::uint8_t>, double, double, double, Gradient,      \

@@ -89,12 +89,15 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
     // captured references, the stores to inner and val (which may alias them) made the
     // compiler reload and store them on every entry.
     const int* const unknown_of = sys.unknown_of.data();
+    const double* const known_p = in.dirichlet_pressure.empty() ? nullptr : in.dirichlet_pressure.data();
     bool anchored = false;
+    double known = 0;  // Σ a_ij p_j over the Dirichlet neighbours with a pressure, moved to b
     batch::in_reach<D>(nl.of(i), x, x[i], in.re, kMinDistanceRatio * in.l0, model.hl_kernel, keep,
                        [&](const int* js, const double*, const double* ws, int m) {
                          double d = diag;
                          int pos = w, at = diag_at;
                          bool touches = false;
+                         double kn = known;
                          for (int t = 0; t < m; ++t) {
                            const int j = js[t];
                            const double a = coef * ws[t];
@@ -107,9 +110,11 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
                              ++pos;
                            } else {
                              touches = true;
+                             if (known_p) kn += a * known_p[j];
                            }
                          }
                          diag = d;
+                         known = kn;
                          w = pos;
                          diag_at = at;
                          anchored = anchored || touches;
@@ -123,6 +128,7 @@ void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,
     sys.b[k] = in.relaxation * density[i] / (in.dt * in.dt) * (pnd_star[i] - in.n0_source) / in.n0_source;
     if (!divergence.empty()) sys.b[k] -= density[i] / in.dt * divergence[i];
     if (!in.extra_source.empty()) sys.b[k] += in.extra_source[i];
+    if (known_p) sys.b[k] += known;
   }
   sys.row_nnz_[0] = 0;
   for (int k = 0; k < n; ++k) sys.row_nnz_[static_cast<std::size_t>(k) + 1] += sys.row_nnz_[static_cast<std::size_t>(k)];

@@ -415,6 +415,7 @@ Case read_case(const toml::table& in, const std::string& origin, std::set<std::s
   sc.ds_distance = f.number_or("ds_distance", sc.ds_distance);
   sc.ds_relaxation = f.number_or("ds_relaxation", sc.ds_relaxation);
   sc.surface = f.choice_or("surface_detection", fluid::kSurfaceDetectionNames, sc.surface);
+  sc.surface_pressure = f.choice_or("surface_pressure", fluid::kSurfacePressureNames, sc.surface_pressure);
   c.fluid.surface_beta = f.number("surface_beta");
   c.fluid.count_beta = f.number("surface_count_beta");
   c.fluid.re_pnd = f.number("re_pnd");

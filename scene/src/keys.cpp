@@ -46,6 +46,7 @@ constexpr std::array kKeys{
   KeySpec{"fluid.laplacian", K::String, "-", "preset", {}, core::choices<fluid::kLaplacianNames>, "Laplacian of the PPE matrix and the viscous term: standard = eq. (3); hl = higher-order kernel r_e/r^3 (Khayyer & Gotoh 2010), normalised on the lattice."},
   KeySpec{"fluid.source", K::String, "-", "preset", {}, core::choices<fluid::kSourceNames>, "Source of the pressure Poisson equation: pnd = gamma (rho/dt^2)(n*-n0)/n0 (the paper); mixed = -(rho/dt) div u* + gamma (rho/dt^2)(n*-n0)/n0 (Tanaka & Masunaga 2010); hs-ecs = (rho/(n0 dt)) Dn*/Dt with the error-compensating terms (Khayyer & Gotoh 2009, 2011)."},
   KeySpec{"fluid.surface_detection", K::String, "-", "preset", {}, core::choices<fluid::kSurfaceDetectionNames>, "Free surface: pnd = n* < beta n0 (the paper); count = N < beta_N N0; pnd+count = both tests must hold."},
+  KeySpec{"fluid.surface_pressure", K::String, "-", "preset", {}, core::choices<fluid::kSurfacePressureNames>, "Pressure held at free-surface particles: zero (p = 0 at the particle centre, the paper) or hydrostatic (the weight of the half spacing of water between the centre and the surface, rho max(0, -g.n) l0/2, n the outward normal)."},
   owned(fluid::key::fluid_surface_beta, K::Number, "0.97", "beta of the PND free-surface test."),
   owned(fluid::key::fluid_surface_count_beta, K::Number, "0.85", "beta_N of the neighbour-count free-surface test."),
   owned(fluid::key::fluid_re_pnd, K::Number, "2.1", "Influence radius of the PND, gradient and source, in spacings."),

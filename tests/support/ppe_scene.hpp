@@ -43,16 +43,10 @@ inline Scene block(int nx, int ny, double l0, unsigned seed, bool with_surface =
   return s;
 }
 
-inline PpeSystem assemble(Scene& s, double l0) {
-  fluid::NeighbourGrid<2> g;
-  Vec<2> lo(-1, -1), hi(1, 1);
-  g.build(std::span<const Vec<2>>(s.x), 3.6 * l0, lo, hi);
+// The PPE input of these scenes: r_e = 3.1 l0 for the Laplacian, 2.1 l0 for the source, Δt = 1 ms.
+inline fluid::PpeInput ppe_input(double l0) {
   const auto ref = fluid::lattice_reference<2>(2.1 * l0, l0);
   const auto lap = fluid::lattice_reference<2>(3.1 * l0, l0);
-  s.pnd.assign(s.x.size(), 0.0);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0.97, 1.03);
-  for (auto& n : s.pnd) n = ref.n0 * u(rng);
   fluid::PpeInput in;
   in.re = 3.1 * l0;
   in.n0_lap = lap.n0;
@@ -60,6 +54,18 @@ inline PpeSystem assemble(Scene& s, double l0) {
   in.n0_source = ref.n0;
   in.dt = 1e-3;
   in.l0 = l0;
+  return in;
+}
+
+inline PpeSystem assemble(Scene& s, double l0) {
+  fluid::NeighbourGrid<2> g;
+  Vec<2> lo(-1, -1), hi(1, 1);
+  g.build(std::span<const Vec<2>>(s.x), 3.6 * l0, lo, hi);
+  const fluid::PpeInput in = ppe_input(l0);
+  s.pnd.assign(s.x.size(), 0.0);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.97, 1.03);
+  for (auto& n : s.pnd) n = in.n0_source * u(rng);
   PpeSystem sys;
   fluid::assemble_ppe<2>(s.x, g.list(), s.unknown, s.dirichlet, s.density, s.pnd, {}, in, sys);
   return sys;

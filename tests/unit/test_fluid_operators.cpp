@@ -261,3 +261,44 @@ TEST(fluid_operators, batched_sums_match_pair_by_pair_sums_on_long_disordered_ro
     ASSERT_TRUE(close(sys.A.coeff(k, k), diag, diag)) << "diagonal of " << i;
   }
 }
+
+// The held pressure of free-surface particles (SurfacePressure::Hydrostatic): the weight of the
+// half spacing of water above a level surface, nothing on a vertical face or an underside or at
+// a wall, and it follows gravity's direction, not the axes.
+TEST(fluid_operators, surface_pressure_is_the_weight_of_half_a_spacing_above_a_level_surface) {
+  const double l0 = 0.01, re = 2.1 * l0, rho = 1000, g = 9.81;
+  const int m = 6;
+  const auto x = lattice2(m, l0);
+  const auto nl = neighbours(x, 3.6 * l0);
+  std::vector<std::uint8_t> surface(x.size(), 0);
+  auto at = [&](int i, int j) { return static_cast<std::size_t>((j + m) * (2 * m + 1) + (i + m)); };
+  for (int k = -m; k <= m; ++k) surface[at(k, m)] = surface[at(m, k)] = surface[at(k, -m)] = 1;  // top, right, bottom
+  const std::vector<double> density(x.size(), rho);
+  std::vector<std::uint8_t> moving(x.size(), 1);
+  std::vector<double> p(x.size(), -1.0);
+  surface_pressure<2>(x, nl, re, l0, surface, moving, density, Vec<2>(0, -g), p);
+  const double half = rho * g * l0 / 2;
+  for (int k = -(m - 3); k <= m - 3; ++k) {  // away from the corners by more than r_e
+    EXPECT_NEAR(p[at(k, m)], half, 1e-12 * half) << "top, i = " << k;
+    EXPECT_LE(p[at(m, k)], 1e-12 * half) << "right face, j = " << k;
+    EXPECT_EQ(p[at(k, -m)], 0.0) << "underside, i = " << k;
+  }
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!surface[i]) {
+      EXPECT_EQ(p[i], 0.0) << "interior particle " << i;
+    }
+    EXPECT_GE(p[i], 0.0);
+    EXPECT_LE(p[i], half * (1 + 1e-12));
+  }
+  // Gravity along -x: the right face is now the upper surface, the top a vertical face.
+  surface_pressure<2>(x, nl, re, l0, surface, moving, density, Vec<2>(-g, 0), p);
+  for (int k = -(m - 3); k <= m - 3; ++k) {
+    EXPECT_NEAR(p[at(m, k)], half, 1e-12 * half) << "right face, j = " << k;
+    EXPECT_LE(p[at(k, m)], 1e-12 * half) << "top, i = " << k;
+  }
+  // A surface particle that does not move (a wall) holds nothing.
+  moving[at(0, m)] = 0;
+  surface_pressure<2>(x, nl, re, l0, surface, moving, density, Vec<2>(0, -g), p);
+  EXPECT_EQ(p[at(0, m)], 0.0);
+  EXPECT_NEAR(p[at(1, m)], half, 1e-12 * half);
+}

@@ -409,3 +409,30 @@ TEST(fluid_ppe, solver_parameters_are_validated) {
   EXPECT_THROW(make_pressure_solver({SolverType::CgJacobi, 0.0, 10}), std::invalid_argument);
   EXPECT_THROW(make_pressure_solver({SolverType::CgJacobi, 1e-8, 0}), std::invalid_argument);
 }
+
+// A Dirichlet pressure (PpeInput::dirichlet_pressure) enters the right-hand side: with no
+// source and no compressibility, a uniform pressure P held at the surface is the solution
+// everywhere below it, and P = 0 gives the same system as no held pressure at all.
+TEST(fluid_ppe, held_surface_pressure_is_carried_into_the_water) {
+  const double l0 = 0.01, P = 49.05;
+  Scene s = block(12, 10, l0, 5);
+  NeighbourGrid<2> g;
+  g.build(std::span<const Vec<2>>(s.x), 3.6 * l0, Vec<2>(-1, -1), Vec<2>(1, 1));
+  PpeInput in = ppe_input(l0);
+  in.compressibility = 0;
+  const std::vector<double> pnd(s.x.size(), in.n0_source);  // no source
+  PpeSystem plain, zero, held;
+  assemble_ppe<2>(s.x, g.list(), s.unknown, s.dirichlet, s.density, pnd, {}, in, plain);
+  std::vector<double> known(s.x.size(), 0.0);
+  in.dirichlet_pressure = known;
+  assemble_ppe<2>(s.x, g.list(), s.unknown, s.dirichlet, s.density, pnd, {}, in, zero);
+  EXPECT_EQ((plain.b - zero.b).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(plain.b.cwiseAbs().maxCoeff(), 0.0);
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    if (s.dirichlet[i]) known[i] = P;
+  assemble_ppe<2>(s.x, g.list(), s.unknown, s.dirichlet, s.density, pnd, {}, in, held);
+  ASSERT_EQ(held.pinned_clusters, 0);
+  const Eigen::VectorXd p = Eigen::MatrixXd(held.A).ldlt().solve(held.b);
+  EXPECT_NEAR(p.minCoeff(), P, 1e-9 * P);
+  EXPECT_NEAR(p.maxCoeff(), P, 1e-9 * P);
+}

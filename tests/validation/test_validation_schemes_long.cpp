@@ -60,8 +60,8 @@ TEST(validation_schemes_long, hydrostatic_accurate_20s_stays_quiet_and_bounded) 
   std::printf("accurate, l0 = 10 mm, 2-20 s: worst RMS pressure noise %.2f %% of rho g h, worst RMS speed %.2f %% "
               "of sqrt(gh); at 20 s %.2f %% / %.2f %%\n",
               100 * worst_noise, 100 * worst_speed / c, 100 * end.p_noise, 100 * end.rms_speed / c);
-  EXPECT_LE(worst_noise, 0.02);       // the criterion: noise <= 2 % of rho g h
-  EXPECT_LE(worst_speed, 0.02 * c);   // bounded: never above 2 % of sqrt(gh) to the end
+  EXPECT_LE(worst_noise, 0.01);       // pressure noise <= 1 % of rho g h at every snapshot from 2 s
+  EXPECT_LE(worst_speed, 0.005 * c);  // velocity noise <= 0.5 % of sqrt(gh)
 }
 
 

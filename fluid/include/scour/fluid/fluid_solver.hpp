@@ -143,6 +143,7 @@ class FluidSolver {
   void check_state(const Particles<D>& p, double time) const;
   // ---- parts of the phases --------------------------------------------------------------
   void detect_surface(const Particles<D>& p);
+  bool holds_surface_pressure() const { return params_.scheme.surface_pressure == SurfacePressure::Hydrostatic; }
   void build_grid(const Particles<D>& p, bool skip_inactive);
   // Whether the list of the last build still holds every pair within r_e at the current
   // positions (list_still_valid in fluid_solver.cpp says when).
@@ -192,6 +193,7 @@ class FluidSolver {
   // uncorrected pressure gradient.
   std::vector<Vec<D>> u_start_, plain_gradient_;
   std::vector<double> density_, pnd_source_;
+  std::vector<double> surface_p_;  // SurfacePressure::Hydrostatic: the surface particles' pressure of the step
   SourceTerms source_terms_;           // the PPE source variant's buffers
   std::vector<std::uint8_t> sourceless_;  // dem mode: grains and pore water, rows without a source
   std::vector<std::uint8_t> pore_;  // dem mode: water in the pores of a grain deposit (mark_pore_water)

@@ -21,6 +21,18 @@ template <int D>
 void neighbour_count(std::span<const Vec<D>> x, const NeighbourList& nl, double re,
                      std::span<int> count_out);
 
+// The Dirichlet pressure of the free-surface particles (Scheme::surface_pressure, Hydrostatic):
+// the surface lies about l0/2 beyond particle i's centre along its outward normal
+//   n̂_i = -Σ_j r_ij w(|r_ij|) / |Σ_j r_ij w(|r_ij|)|   (r_ij = x_j - x_i, every neighbour within re),
+// so i carries the weight of that half spacing of water: p_i = ρ_i max(0, -g·n̂_i) l0/2. Zero
+// where the surface faces sideways or down, and where i has no neighbour. Writes out[i] for
+// the moving surface particles (surface[i] != 0 and moving[i] != 0) and 0 elsewhere: a wall
+// particle that the surface test flags (a dry wall above the water) keeps p = 0.
+template <int D>
+void surface_pressure(std::span<const Vec<D>> x, const NeighbourList& nl, double re, double l0,
+                      std::span<const std::uint8_t> surface, std::span<const std::uint8_t> moving,
+                      std::span<const double> density, const Vec<D>& g, std::span<double> out);
+
 // eq. (2): <∇φ>_i = (D/n0) Σ_j (φ_j - φ̂_i) r_ij/|r_ij|² w(|r_ij|), over neighbours j with
 // use[j] != 0, for particles i with want[i] != 0. φ̂_i = φ_i (Paper) or the minimum of φ over
 // i and its used neighbours (Min).

@@ -51,6 +51,9 @@ struct PpeInput {
   // Optional per-particle terms added to the right-hand side A p = b (Pa/m², already scaled),
   // e.g. the HS + ECS source; empty: none.
   std::span<const double> extra_source;
+  // Optional per-particle pressure of the Dirichlet particles (Pa; Scheme::surface_pressure);
+  // empty: p = 0. A Dirichlet neighbour j of row i adds a_ij p_j to b_i.
+  std::span<const double> dirichlet_pressure;
 };
 
 // The per-particle buffers of the PPE source variants (fluid/src/sources/): Dn*/Dt, a source
@@ -60,7 +63,7 @@ struct SourceTerms {
 };
 
 // unknown[i] != 0: particle i carries a pressure unknown. dirichlet[i] != 0: its pressure is
-// known (p = 0, free surface). Neither: not in the Laplacian (dummy walls). density[i] and
+// known (p = 0 or in.dirichlet_pressure, free surface). Neither: not in the Laplacian (dummy walls). density[i] and
 // pnd_star[i] feed the source term; a non-empty divergence[i] (∇·u*) adds the mixed source. Fills sys.A, sys.b and the index maps.
 template <int D>
 void assemble_ppe(std::span<const Vec<D>> x, const NeighbourList& nl,

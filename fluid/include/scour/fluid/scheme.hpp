@@ -30,6 +30,12 @@ enum class SurfaceDetection { Pnd, Count, PndAndCount };
 // diffusion down the particle-concentration gradient, tangential at the free surface; see
 // shifting_displacement in operators.hpp). Velocities are not altered.
 enum class Shifting { None, Fickian };
+// The pressure a free-surface particle is held at (the Dirichlet value of the PPE). Zero: p = 0
+// at the particle's centre (the paper). Hydrostatic: the surface lies half a spacing beyond the
+// centre along the outward normal, so the particle carries the weight of that half spacing of
+// water, p = ρ max(0, -g·n̂) l0/2 (surface_pressure in operators.hpp). With Zero, still water
+// reads ρ g l0/2 low at every depth: 1 % of ρgh in a 0.5 m tank at l0 = 10 mm.
+enum class SurfacePressure { Zero, Hydrostatic };
 
 // Turbulence closure of the viscous term: None (molecular ν only, the paper) or Sps, the
 // sub-particle-scale model of Gotoh, Shibahara & Sakai (2001): a Smagorinsky eddy viscosity
@@ -52,6 +58,8 @@ inline constexpr std::array kSurfaceDetectionNames{core::Named{SurfaceDetection:
                                                    core::Named{SurfaceDetection::Count, "count"},
                                                    core::Named{SurfaceDetection::PndAndCount, "pnd+count"}};
 inline constexpr std::array kShiftingNames{core::Named{Shifting::None, "none"}, core::Named{Shifting::Fickian, "fickian"}};
+inline constexpr std::array kSurfacePressureNames{core::Named{SurfacePressure::Zero, "zero"},
+                                                 core::Named{SurfacePressure::Hydrostatic, "hydrostatic"}};
 inline constexpr std::array kTurbulenceNames{core::Named{Turbulence::None, "none"}, core::Named{Turbulence::Sps, "sps"}};
 inline constexpr std::array kSpsFormNames{core::Named{SpsForm::Laplacian, "laplacian"}, core::Named{SpsForm::Stress, "stress"}};
 
@@ -60,6 +68,7 @@ struct Scheme {
   Laplacian laplacian = Laplacian::Standard;
   Source source = Source::Pnd;
   SurfaceDetection surface = SurfaceDetection::Pnd;
+  SurfacePressure surface_pressure = SurfacePressure::Zero;
   bool collision = true;              // Koshizuka-type pairwise collision model
   double collision_distance = 0.85;   // × l0: pairs closer than this that approach collide
   double collision_restitution = 0.2; // restitution of the collision model
@@ -101,9 +110,10 @@ inline Scheme paper_scheme() { return Scheme{}; }
 // Preset "accurate": the combination chosen from the scheme benchmark (docs/performance.md,
 // bench/scheme_bench.py; docs/validation.md, "Fluid schemes compared"): p̂ gradient with
 // gradient correction and its work limiter, Fickian shifting, PND source with γ = 0.1,
-// collision model kept.
+// the hydrostatic surface pressure, collision model kept.
 inline Scheme accurate_scheme() {
   Scheme s;
+  s.surface_pressure = SurfacePressure::Hydrostatic;
   s.gradient_correction = true;
   s.gradient_correction_limiter = true;
   s.shifting = Shifting::Fickian;
