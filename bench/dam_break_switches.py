@@ -8,6 +8,9 @@ at the upstream wall over 2a at T = 2 and 4, and its RMS difference from the pap
 
     SCOUR_EXE=build/app/scour /usr/bin/python3 bench/dam_break_switches.py [--spacing 0.005] [--only a,b] [--out DIR]
 
+--only names the variants to run besides `paper` (always first: the column's yardstick), split
+on ";" when the list holds one (variant names hold commas), else on ",".
+
 Run directories go to DIR/NAME (default out/dam_break_switches).
 """
 import argparse, math, os, subprocess, sys
@@ -49,7 +52,11 @@ def main():
     a = ap.parse_args()
     names = list(VARIANTS)
     if a.only:
-        names = [names[0]] + [n for n in names[1:] if n in a.only.split(",")]
+        wanted = a.only.split(";" if ";" in a.only else ",")
+        unknown = [w for w in wanted if w not in VARIANTS]
+        if unknown:
+            sys.exit(f"dam_break_switches.py: --only: no variant named {unknown[0]!r}")
+        names = [names[0]] + [n for n in names[1:] if n in wanted]
     print("| variant | front raw | front T + 0.175 | max E/E0 | E(0.45 s)/E0 | column h/2a at T = 2, 4 | RMS column h/2a − paper's |")
     print("|---|---|---|---|---|---|---|")
     ref = None

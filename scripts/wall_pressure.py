@@ -5,6 +5,12 @@ impact peak, its time, and the oscillation after it, for each run; optionally th
 usage: scripts/wall_pressure.py LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--gauges p_wall_005,p_wall_025]
                                 [--window 0.001] [--plot FIG.png]
 
+A RUN_DIR that is an ensemble (`scour ensemble`'s output: a members/ folder) gives one row per
+gauge over its completed members: each quantity's mean ± 95 % confidence interval (Student t)
+and, in brackets, its standard deviation; one run's peak is one draw of a spread that
+round-off alone makes about as wide as the difference between two spacings. The plot draws
+the ensemble's first member.
+
 Runs should sample at 5 kHz or more (--set output.series_interval=0.0002). Per gauge:
   arrival   the first time the gauge reads more than 500 Pa (the front reaches its face);
   peak      the largest value of the gauge's mean over --window seconds (a transducer's
@@ -16,6 +22,7 @@ Runs should sample at 5 kHz or more (--set output.series_interval=0.0002). Per g
 import argparse
 import csv
 import math
+import os
 
 RHO_G_H = 1000.0 * 9.81 * 0.4
 
@@ -51,6 +58,29 @@ def gauge(t, p, window):
     return dict(arrival=t[first], peak=q[ip], t_peak=t[ip], raw=p[ir], after=100.0 * rms / RHO_G_H)
 
 
+# Two-sided 95 % Student t quantile for n - 1 degrees of freedom (n = 2..11), then the normal's.
+T95 = {2: 12.706, 3: 4.303, 4: 3.182, 5: 2.776, 6: 2.571, 7: 2.447, 8: 2.365, 9: 2.306, 10: 2.262, 11: 2.228}
+
+
+def members(path):
+    """The completed members' directories of an ensemble, or None for a single run."""
+    m = os.path.join(path, "members")
+    if not os.path.isdir(m):
+        return None
+    return [os.path.join(m, d) for d in sorted(os.listdir(m))
+            if os.path.exists(os.path.join(m, d, "summary.json"))]
+
+
+def spread(values):
+    """(mean, 95 % CI half-width, std) of a list of numbers."""
+    n = len(values)
+    mean = sum(values) / n
+    if n < 2:
+        return mean, float("nan"), float("nan")
+    std = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
+    return mean, T95.get(n, 1.96) * std / math.sqrt(n), std
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+")
@@ -64,6 +94,21 @@ def main():
     print("|---|---|---|---|---|---|---|")
     for spec in a.runs:
         label, path = spec.split("=", 1)
+        ms = members(path)
+        if ms is not None:
+            if not ms:
+                raise SystemExit(f"wall_pressure.py: {path}: an ensemble without completed members")
+            runs = [series(m + "/series.csv") for m in ms]
+            data.append((f"{label} (member 1 of {len(ms)})", runs[0]))
+            for g in gauges:
+                rs = [r for r in (gauge(s["time"], s[g], a.window) for s in runs) if r is not None]
+                if not rs:
+                    print(f"| {label} | {g} | never wet | | | | |")
+                    continue
+                cell = lambda k, f: "{} ± {} ({})".format(*(f.format(v) for v in spread([r[k] for r in rs])))
+                print(f"| {label}, {len(rs)} members | {g} | {cell('arrival', '{:.4f}')} | {cell('peak', '{:.0f}')} | "
+                      f"{cell('t_peak', '{:.4f}')} | {cell('raw', '{:.0f}')} | {cell('after', '{:.1f}')} |")
+            continue
         s = series(path + "/series.csv")
         data.append((label, s))
         for g in gauges:

@@ -640,10 +640,14 @@ void FluidSolver<D>::predicted_density(Particles<D>& p, StepReport& rep) {
   const double l0 = params_.spacing;
   particle_number_density<D>(p.position, list_within(params_.re_pnd * l0), params_.re_pnd * l0, l0, p.pnd);
   detect_surface(p);
-  if (holds_surface_pressure()) {
+  if (holds_surface_pressure()) {  // from the last step's pressures, before this step's solve
     surface_p_.resize(n);
-    surface_pressure<D>(p.position, list_within(params_.re_pnd * l0), params_.re_pnd * l0, l0, dirichlet_, moving_, density_,
-                        gravity_, surface_p_);
+    const NeighbourList& nl = list_within(params_.re_pnd * l0);
+    if (params_.scheme.surface_pressure == SurfacePressure::Hydrostatic)
+      surface_pressure<D>(p.position, nl, params_.re_pnd * l0, l0, dirichlet_, moving_, density_, gravity_, surface_p_);
+    else
+      surface_pressure_extrapolated<D>(p.position, nl, params_.re_pnd * l0, l0, dirichlet_, moving_, has_p_, p.pressure,
+                                       surface_p_);
   }
   source_pnd_ = std::any_of(p.flags.begin(), p.flags.end(), [](std::uint8_t f) { return f & flag::driven; });
   if (!source_pnd_) return;

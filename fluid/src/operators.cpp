@@ -50,26 +50,68 @@ void neighbour_count(std::span<const Vec<D>> x, const NeighbourList& nl, double 
   }
 }
 
+namespace {
+// The unit vector from particle i towards its neighbours within re, -n̂_i = m_i/|m_i| with
+// m_i = Σ_j w(|r_ij|) r_ij; false where i has no neighbour (m_i = 0).
 template <int D>
-void surface_pressure(std::span<const Vec<D>> x, const NeighbourList& nl, double re, double l0,
-                      std::span<const std::uint8_t> surface, std::span<const std::uint8_t> moving,
-                      std::span<const double> density, const Vec<D>& g, std::span<double> out) {
+bool inward_normal(std::span<const Vec<D>> x, const NeighbourList& nl, double re, std::size_t i, Vec<D>& inward) {
+  inward = Vec<D>::Zero();
+  for (int j : nl.of(i)) {
+    const Vec<D> rij = x[j] - x[i];
+    const double r = rij.norm();
+    if (r > 0) inward += weight(r, re) * rij;
+  }
+  const double len = inward.norm();
+  if (len == 0) return false;
+  inward /= len;
+  return true;
+}
+
+// out[i] = value(i, -n̂_i) for the moving surface particles that have a neighbour, 0 elsewhere.
+template <int D, class Value>
+void for_moving_surface(std::span<const Vec<D>> x, const NeighbourList& nl, double re,
+                        std::span<const std::uint8_t> surface, std::span<const std::uint8_t> moving,
+                        std::span<double> out, Value value) {
 #pragma omp parallel for schedule(static, kParticleChunk)
   for (std::ptrdiff_t ii = 0; ii < ssize(x.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     out[i] = 0.0;
-    if (!surface[i] || !moving[i]) continue;
-    Vec<D> inward = Vec<D>::Zero();  // Σ_j r_ij w: towards the neighbours
+    Vec<D> inward;
+    if (surface[i] && moving[i] && inward_normal<D>(x, nl, re, i, inward)) out[i] = value(i, inward);
+  }
+}
+}  // namespace
+
+template <int D>
+void surface_pressure(std::span<const Vec<D>> x, const NeighbourList& nl, double re, double l0,
+                      std::span<const std::uint8_t> surface, std::span<const std::uint8_t> moving,
+                      std::span<const double> density, const Vec<D>& g, std::span<double> out) {
+  for_moving_surface<D>(x, nl, re, surface, moving, out, [&](std::size_t i, const Vec<D>& inward) {
+    return density[i] * std::max(0.0, g.dot(inward)) * 0.5 * l0;  // -g·n̂ with n̂ = -inward
+  });
+}
+
+template <int D>
+void surface_pressure_extrapolated(std::span<const Vec<D>> x, const NeighbourList& nl, double re, double l0,
+                                   std::span<const std::uint8_t> surface, std::span<const std::uint8_t> moving,
+                                   std::span<const std::uint8_t> has_p, std::span<const double> p_last,
+                                   std::span<double> out) {
+  for_moving_surface<D>(x, nl, re, surface, moving, out, [&](std::size_t i, const Vec<D>& inward) {
+    // Weighted least squares of p against the depth d along the inward normal.
+    double sw = 0, sd = 0, sp = 0, sdd = 0, sdp = 0;
     for (int j : nl.of(i)) {
+      if (!has_p[j]) continue;
       const Vec<D> rij = x[j] - x[i];
       const double r = rij.norm();
-      if (r > 0) inward += weight(r, re) * rij;
+      const double w = r > 0 ? weight(r, re) : 0.0;
+      if (w == 0) continue;
+      const double d = rij.dot(inward), pj = p_last[j];
+      sw += w, sd += w * d, sp += w * pj, sdd += w * d * d, sdp += w * d * pj;
     }
-    const double len = inward.norm();
-    if (len == 0) continue;
-    // -g·n̂ with n̂ = -inward/len: g·inward/len.
-    out[i] = density[i] * std::max(0.0, g.dot(inward) / len) * 0.5 * l0;
-  }
+    const double var = sdd - (sw > 0 ? sd * sd / sw : 0.0);  // Σ w (d - d̄)²
+    if (sw == 0 || var <= 0.01 * l0 * l0 * sw) return 0.0;
+    return std::max(0.0, (sdp - sd * sp / sw) / var * 0.5 * l0);
+  });
 }
 
 template <int D>
@@ -293,6 +335,10 @@ void shifting_displacement(std::span<const Vec<D>> x, const NeighbourList& nl,
                                     std::span<const std::uint8_t>, std::span<const std::uint8_t>,   \
                                     std::span<const double>,                                        \
                                     const Vec<D>&, std::span<double>);                              \
+  template void surface_pressure_extrapolated<D>(std::span<const Vec<D>>, const NeighbourList&, double, double, \
+                                                 std::span<const std::uint8_t>, std::span<const std::uint8_t>, \
+                                                 std::span<const std::uint8_t>, std::span<const double>,       \
+                                                 std::span<double>);                                           \
   template void gradient<D>(std::span<const Vec<D>>, const NeighbourList&,                        \
                             std::span<const double>, std::span<const std::uint8_t>,               \
                             std::span<const std::uint8_t>, double, double, double, Gradient,      \

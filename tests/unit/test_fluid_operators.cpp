@@ -302,3 +302,42 @@ TEST(fluid_operators, surface_pressure_is_the_weight_of_half_a_spacing_above_a_l
   EXPECT_EQ(p[at(0, m)], 0.0);
   EXPECT_NEAR(p[at(1, m)], half, 1e-12 * half);
 }
+
+// The extrapolated surface pressure (SurfacePressure::Extrapolated): from the last step's field,
+// a linear hydrostatic one gives the weight of the half spacing above a level surface exactly,
+// whatever gravity's size; a uniform field (free fall) and a field that varies only along the
+// surface give nothing.
+TEST(fluid_operators, extrapolated_surface_pressure_vanishes_half_a_spacing_beyond_the_centre) {
+  const double l0 = 0.01, re = 2.1 * l0;
+  const int m = 6;
+  const auto x = lattice2(m, l0);
+  const auto nl = neighbours(x, 3.6 * l0);
+  std::vector<std::uint8_t> surface(x.size(), 0), moving(x.size(), 1), has_p(x.size(), 1);
+  auto at = [&](int i, int j) { return static_cast<std::size_t>((j + m) * (2 * m + 1) + (i + m)); };
+  for (int k = -m; k <= m; ++k) surface[at(k, m)] = 1;  // the top row
+  const double top = m * l0 + l0 / 2;                     // the water's surface
+  std::vector<double> field(x.size()), p(x.size(), -1.0);
+  for (const double rho_g : {9810.0, 3000.0}) {
+    for (std::size_t i = 0; i < x.size(); ++i) field[i] = rho_g * (top - x[i][1]);
+    surface_pressure_extrapolated<2>(x, nl, re, l0, surface, moving, has_p, field, p);
+    const double half = rho_g * l0 / 2;
+    for (int k = -(m - 3); k <= m - 3; ++k)  // away from the corners, where the normal tilts
+      EXPECT_NEAR(p[at(k, m)], half, 1e-9 * half) << "rho g = " << rho_g << ", i = " << k;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (!surface[i]) {
+        EXPECT_EQ(p[i], 0.0);
+      }
+      EXPECT_LE(p[i], half * (1 + 1e-9));
+    }
+  }
+  for (std::size_t i = 0; i < x.size(); ++i) field[i] = 250.0;  // no gradient: free fall
+  surface_pressure_extrapolated<2>(x, nl, re, l0, surface, moving, has_p, field, p);
+  for (int k = -(m - 3); k <= m - 3; ++k) EXPECT_NEAR(p[at(k, m)], 0.0, 1e-9) << "uniform field, i = " << k;
+  for (std::size_t i = 0; i < x.size(); ++i) field[i] = 5000.0 * x[i][0];  // varies along the surface only
+  surface_pressure_extrapolated<2>(x, nl, re, l0, surface, moving, has_p, field, p);
+  for (int k = -(m - 3); k <= m - 3; ++k) EXPECT_NEAR(p[at(k, m)], 0.0, 1e-9) << "tangential field, i = " << k;
+  moving[at(0, m)] = 0;  // a wall particle holds nothing
+  for (std::size_t i = 0; i < x.size(); ++i) field[i] = 9810.0 * (top - x[i][1]);
+  surface_pressure_extrapolated<2>(x, nl, re, l0, surface, moving, has_p, field, p);
+  EXPECT_EQ(p[at(0, m)], 0.0);
+}

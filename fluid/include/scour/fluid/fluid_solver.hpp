@@ -143,7 +143,7 @@ class FluidSolver {
   void check_state(const Particles<D>& p, double time) const;
   // ---- parts of the phases --------------------------------------------------------------
   void detect_surface(const Particles<D>& p);
-  bool holds_surface_pressure() const { return params_.scheme.surface_pressure == SurfacePressure::Hydrostatic; }
+  bool holds_surface_pressure() const { return params_.scheme.surface_pressure != SurfacePressure::Zero; }
   void build_grid(const Particles<D>& p, bool skip_inactive);
   // Whether the list of the last build still holds every pair within r_e at the current
   // positions (list_still_valid in fluid_solver.cpp says when).

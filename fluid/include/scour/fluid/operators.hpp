@@ -33,6 +33,20 @@ void surface_pressure(std::span<const Vec<D>> x, const NeighbourList& nl, double
                       std::span<const std::uint8_t> surface, std::span<const std::uint8_t> moving,
                       std::span<const double> density, const Vec<D>& g, std::span<double> out);
 
+// The Dirichlet pressure of the free-surface particles (Scheme::surface_pressure, Extrapolated):
+// with n̂_i as above, the weighted least-squares slope b_i of the last step's pressure against
+// the depth d_j = -r_ij·n̂_i (r_ij = x_j - x_i) over i's neighbours j within re that carry a
+// pressure (has_p[j] != 0, weights w(|r_ij|)), and p_i = max(0, b_i l0/2): the pressure that
+// the line through the neighbours' pressures gives half a spacing below the surface (a linear
+// hydrostatic field: ρ|g| l0/2; a field without a gradient across the surface, as in free fall:
+// 0). Zero where the neighbours span no depth (under a tenth of a spacing). Writes out[i] for
+// the moving surface particles and 0 elsewhere.
+template <int D>
+void surface_pressure_extrapolated(std::span<const Vec<D>> x, const NeighbourList& nl, double re, double l0,
+                                   std::span<const std::uint8_t> surface, std::span<const std::uint8_t> moving,
+                                   std::span<const std::uint8_t> has_p, std::span<const double> p_last,
+                                   std::span<double> out);
+
 // eq. (2): <∇φ>_i = (D/n0) Σ_j (φ_j - φ̂_i) r_ij/|r_ij|² w(|r_ij|), over neighbours j with
 // use[j] != 0, for particles i with want[i] != 0. φ̂_i = φ_i (Paper) or the minimum of φ over
 // i and its used neighbours (Min).

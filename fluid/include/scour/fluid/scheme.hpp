@@ -31,11 +31,15 @@ enum class SurfaceDetection { Pnd, Count, PndAndCount };
 // shifting_displacement in operators.hpp). Velocities are not altered.
 enum class Shifting { None, Fickian };
 // The pressure a free-surface particle is held at (the Dirichlet value of the PPE). Zero: p = 0
-// at the particle's centre (the paper). Hydrostatic: the surface lies half a spacing beyond the
-// centre along the outward normal, so the particle carries the weight of that half spacing of
-// water, p = ρ max(0, -g·n̂) l0/2 (surface_pressure in operators.hpp). With Zero, still water
-// reads ρ g l0/2 low at every depth: 1 % of ρgh in a 0.5 m tank at l0 = 10 mm.
-enum class SurfacePressure { Zero, Hydrostatic };
+// at the particle's centre (the paper). The surface lies about half a spacing beyond the centre
+// along the outward normal n̂, and p = 0 belongs there: with Zero, still water reads ρg l0/2 low
+// at every depth (1 % of ρgh in a 0.5 m tank at l0 = 10 mm). Hydrostatic: the weight of that
+// half spacing of water, p = ρ max(0, -g·n̂) l0/2, right where the water rests and wrong where it
+// accelerates (a falling sheet holds ρg l0/2 instead of 0). Extrapolated: p = max(0, b l0/2)
+// with b the slope of the last step's pressure along -n̂ among the particle's neighbours, so
+// that the pressure field's line through them vanishes at the surface: ρg l0/2 in still water,
+// 0 in free fall (surface_pressure and surface_pressure_extrapolated in operators.hpp).
+enum class SurfacePressure { Zero, Hydrostatic, Extrapolated };
 
 // Turbulence closure of the viscous term: None (molecular ν only, the paper) or Sps, the
 // sub-particle-scale model of Gotoh, Shibahara & Sakai (2001): a Smagorinsky eddy viscosity
@@ -59,7 +63,8 @@ inline constexpr std::array kSurfaceDetectionNames{core::Named{SurfaceDetection:
                                                    core::Named{SurfaceDetection::PndAndCount, "pnd+count"}};
 inline constexpr std::array kShiftingNames{core::Named{Shifting::None, "none"}, core::Named{Shifting::Fickian, "fickian"}};
 inline constexpr std::array kSurfacePressureNames{core::Named{SurfacePressure::Zero, "zero"},
-                                                 core::Named{SurfacePressure::Hydrostatic, "hydrostatic"}};
+                                                 core::Named{SurfacePressure::Hydrostatic, "hydrostatic"},
+                                                 core::Named{SurfacePressure::Extrapolated, "extrapolated"}};
 inline constexpr std::array kTurbulenceNames{core::Named{Turbulence::None, "none"}, core::Named{Turbulence::Sps, "sps"}};
 inline constexpr std::array kSpsFormNames{core::Named{SpsForm::Laplacian, "laplacian"}, core::Named{SpsForm::Stress, "stress"}};
 
@@ -110,10 +115,10 @@ inline Scheme paper_scheme() { return Scheme{}; }
 // Preset "accurate": the combination chosen from the scheme benchmark (docs/performance.md,
 // bench/scheme_bench.py; docs/validation.md, "Fluid schemes compared"): p̂ gradient with
 // gradient correction and its work limiter, Fickian shifting, PND source with γ = 0.1,
-// the hydrostatic surface pressure, collision model kept.
+// the extrapolated surface pressure, collision model kept.
 inline Scheme accurate_scheme() {
   Scheme s;
-  s.surface_pressure = SurfacePressure::Hydrostatic;
+  s.surface_pressure = SurfacePressure::Extrapolated;
   s.gradient_correction = true;
   s.gradient_correction_limiter = true;
   s.shifting = Shifting::Fickian;
