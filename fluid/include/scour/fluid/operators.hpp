@@ -36,8 +36,8 @@ void surface_pressure(std::span<const Vec<D>> x, const NeighbourList& nl, double
 // The Dirichlet pressure of the free-surface particles (Scheme::surface_pressure, Extrapolated):
 // with n̂_i as above, the weighted least-squares slope b_i of the last step's pressure against
 // the depth d_j = -r_ij·n̂_i (r_ij = x_j - x_i) over i's neighbours j within re that carry a
-// pressure (has_p[j] != 0, weights w(|r_ij|)), and p_i = max(0, b_i l0/2): the pressure that
-// the line through the neighbours' pressures gives half a spacing below the surface (a linear
+// pressure (has_p[j] != 0, weights w(|r_ij|)), and p_i = max(0, b_i l0/2): the pressure half a
+// spacing deep on a line of slope b_i that vanishes at the surface (a linear
 // hydrostatic field: ρ|g| l0/2; a field without a gradient across the surface, as in free fall:
 // 0). Zero where the neighbours span no depth (under a tenth of a spacing). Writes out[i] for
 // the moving surface particles and 0 elsewhere.

@@ -36,9 +36,9 @@ enum class Shifting { None, Fickian };
 // at every depth (1 % of ρgh in a 0.5 m tank at l0 = 10 mm). Hydrostatic: the weight of that
 // half spacing of water, p = ρ max(0, -g·n̂) l0/2, right where the water rests and wrong where it
 // accelerates (a falling sheet holds ρg l0/2 instead of 0). Extrapolated: p = max(0, b l0/2)
-// with b the slope of the last step's pressure along -n̂ among the particle's neighbours, so
-// that the pressure field's line through them vanishes at the surface: ρg l0/2 in still water,
-// 0 in free fall (surface_pressure and surface_pressure_extrapolated in operators.hpp).
+// with b the slope of the last step's pressure along -n̂ among the particle's neighbours: the
+// pressure half a spacing deep on a line of that slope that vanishes at the surface; ρg l0/2 in
+// still water, 0 in free fall (surface_pressure and surface_pressure_extrapolated in operators.hpp).
 enum class SurfacePressure { Zero, Hydrostatic, Extrapolated };
 
 // Turbulence closure of the viscous term: None (molecular ν only, the paper) or Sps, the
