@@ -7,9 +7,9 @@ usage: scripts/wall_pressure.py LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--gauges p_wa
 
 A RUN_DIR that is an ensemble (`scour ensemble`'s output: a members/ folder) gives one row per
 gauge over its completed members: each quantity's mean ± 95 % confidence interval (Student t)
-and, in brackets, its standard deviation; one run's peak is one draw of a spread that
-round-off alone makes about as wide as the difference between two spacings. The plot draws
-the ensemble's first member.
+and, in brackets, its standard deviation: one run's peak is one draw from a spread (seeds and
+a 0.01 l0 jitter move it by 11-17 % at 5 mm) about as wide as the difference between two
+spacings. The plot draws the ensemble's first member.
 
 Runs should sample at 5 kHz or more (--set output.series_interval=0.0002). Per gauge:
   arrival   the first time the gauge reads more than 500 Pa (the front reaches its face);

@@ -722,7 +722,7 @@ int FluidSolver<D>::correct(Particles<D>& p, double dt) {
   for (std::ptrdiff_t ii = 0; ii < ssize(n); ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const int k = ppe_.unknown_of[i];
-    double v = k >= 0 ? ppe_.x[k] : (dirichlet_[i] && hold ? surface_p_[i] : 0.0);
+    double v = k >= 0 ? ppe_.x[k] : (hold ? surface_p_[i] : 0.0);  // surface_p_ is 0 off the surface
     if (clamp && v < 0) v = 0;
     p.pressure[i] = v;
     p.flags[i] = static_cast<std::uint8_t>((p.flags[i] & ~flag::free_surface) |

@@ -108,8 +108,9 @@ void surface_pressure_extrapolated(std::span<const Vec<D>> x, const NeighbourLis
       const double d = rij.dot(inward), pj = p_last[j];
       sw += w, sd += w * d, sp += w * pj, sdd += w * d * d, sdp += w * d * pj;
     }
-    const double var = sdd - (sw > 0 ? sd * sd / sw : 0.0);  // Σ w (d - d̄)²
-    if (sw == 0 || var <= 0.01 * l0 * l0 * sw) return 0.0;
+    if (sw == 0) return 0.0;
+    const double var = sdd - sd * sd / sw;  // Σ w (d - d̄)²
+    if (var <= 0.01 * l0 * l0 * sw) return 0.0;
     return std::max(0.0, (sdp - sd * sp / sw) / var * 0.5 * l0);
   });
 }

@@ -193,7 +193,7 @@ class FluidSolver {
   // uncorrected pressure gradient.
   std::vector<Vec<D>> u_start_, plain_gradient_;
   std::vector<double> density_, pnd_source_;
-  std::vector<double> surface_p_;  // SurfacePressure::Hydrostatic: the surface particles' pressure of the step
+  std::vector<double> surface_p_;  // a surface hold other than Zero: the held pressure of the step (0 off the surface)
   SourceTerms source_terms_;           // the PPE source variant's buffers
   std::vector<std::uint8_t> sourceless_;  // dem mode: grains and pore water, rows without a source
   std::vector<std::uint8_t> pore_;  // dem mode: water in the pores of a grain deposit (mark_pore_water)
