@@ -80,6 +80,21 @@ std::size_t Inflow::apply(fluid::Particles<2>& p, const fluid::Particles<2>& bef
   return made;
 }
 
+std::size_t Inflow::mark_sediment(const fluid::Particles<2>& p, std::span<std::uint8_t> keep) const {
+  const double x_end = s_.x + s_.buffer * l0_;
+  const double top = s_.base + (rows_ + 0.5) * l0_;  // the piston's top row, and half a spacing above it
+  std::size_t marked = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!keep[i] || p.kind[i] != Kind::Sediment) continue;
+    const auto& x = p.position[i];
+    if (x[0] >= s_.x && x[0] <= x_end && x[1] >= s_.base && x[1] <= top) {
+      keep[i] = 0;
+      ++marked;
+    }
+  }
+  return marked;
+}
+
 double table_value(std::span<const fluid::Vec<2>> table, double t) {
   if (table.empty()) return 0.0;
   if (t <= table.front()[0]) return table.front()[1];

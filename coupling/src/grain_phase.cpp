@@ -73,6 +73,7 @@ GrainPhase::GrainPhase(const GrainParams& g, const FluidConstants& f)
       m_w_(f.density * f.spacing * f.spacing * f.spacing),
       n0_pnd_(fluid::lattice_reference<2>(f.re_pnd * f.spacing, f.spacing).n0),
       re_f_(g.fluid_radius * f.spacing),
+      n0_f_(fluid::lattice_reference<2>(g.fluid_radius * f.spacing, f.spacing).n0),
       dem_(sediment::Grains<2>{}, (g.validate(), with_stiffness(g, f.spacing, sediment::sphere_mass(f.spacing, g.density) +
                                                                                  g.added_mass * f.density *
                                                                                      sediment::sphere_mass(f.spacing, 1.0))),
@@ -86,6 +87,15 @@ double GrainPhase::cell_share() const {
     case PressureReaction::BalancedStill: return 1.0;                 // F_p itself; the excess is constant
   }
   return 0.0;
+}
+
+// The grain's cell gives the water the reaction of a cell of water only where water surrounds
+// the cell. In a deposit, a film or a splash the few water particles in reach would receive
+// the whole excess the exchange takes back, a force the pressure field never gave them and
+// one that follows the water's own acceleration (F_p of the flow): a positive feedback that
+// made a lone water particle among released grains run away (the plunging jet in dem mode).
+double GrainPhase::excess_taken_back(std::size_t k) const {
+  return std::min(1.0, water_share_[k] / kFullWaterShare);
 }
 
 void GrainPhase::fit_pick_state() {
@@ -232,6 +242,7 @@ void GrainPhase::gather_fixed_partners(const fluid::Particles<2>& p, const fluid
   impulse_.resize(ng);
   load_.resize(ng);
   eps_.resize(ng);
+  water_share_.resize(ng);
   wet_.resize(ng);
 }
 
@@ -303,6 +314,8 @@ int GrainPhase::run_substeps(const fluid::Particles<2>& p, double dt) {
   const double cw = 2.0 * kWaterContactDamping * std::sqrt(kw * m_w_);
   const bool exchange_p = gp_.pressure_reaction == PressureReaction::Exchange;
   const double share = cell_share();
+  const bool takes_back = gp_.pressure_reaction == PressureReaction::Balanced ||
+                          gp_.pressure_reaction == PressureReaction::BalancedStill;
   // balanced-still: the cell's excess reaction, taken back at the still-water buoyancy
   const V2 still_excess = gp_.pressure_reaction == PressureReaction::BalancedStill
                               ? V2((l0_ * l0_ * l0_ / vol_ - 1.0) * (-fc_.density * vol_) * fc_.gravity)
@@ -356,8 +369,13 @@ int GrainPhase::run_substeps(const fluid::Particles<2>& p, double dt) {
       if (gp_.lift > 0) f += fl_[k];
       load_[k] += m_s_ * fc_.gravity + f;
       // pressure_reaction = field or balanced: the grain's cell in the pressure equation gives
-      // the water the reaction of cell_share() F_p; the exchange returns the rest
-      impulse_[k] += exchange_p ? V2(h * f) : V2(h * (f - share * fp_[k] - still_excess));
+      // the water the reaction of cell_share() F_p; the exchange returns the rest. The balanced
+      // forms take the cell's excess back in proportion to the water around the grain
+      // (excess_taken_back); where it is all taken back, the expression is the one of before.
+      const double back = takes_back ? excess_taken_back(k) : 1.0;
+      impulse_[k] += exchange_p  ? V2(h * f)
+                     : back == 1.0 ? V2(h * (f - share * fp_[k] - still_excess))
+                                   : V2(h * (f - fp_[k] - back * ((share - 1.0) * fp_[k] + still_excess)));
     }
     dem_.step(V2::Zero(), sediment::ExternalLoad<2>{load_, {}});
   }
@@ -450,11 +468,12 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
     fp_[k].setZero();
     fl_[k].setZero();
     eps_[k] = 1.0;
+    water_share_[k] = 0.0;
     wet_[k] = Wetting::Dry;
     if (g.fixed[k]) continue;
     const auto i = static_cast<std::size_t>(index_of_id_[static_cast<std::size_t>(g.id[k])]);
     const V2 xi = p.position[i];
-    double sw = 0, grain_pnd = 0;
+    double sw = 0, grain_pnd = 0, sw_kernel = 0;
     V2 u = V2::Zero(), a = V2::Zero(), grad = V2::Zero();
     // lift: the ring's water above the grain's top and below its bottom (along-bed velocity)
     double top_u = 0, top_n = 0, bottom_u = 0, bottom_n = 0;
@@ -469,6 +488,7 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
         // The undisturbed flow: a uniform mean over the ring r_in <= r < r_f, where the grain's
         // own displacement flow (a dipole) averages out; the nearest ring moves with the grain.
         // Water only inside r_in (a grain in a thin film): kernel weights there.
+        sw_kernel += fluid::weight(d, re_f_);
         const bool ring = r2 >= ri2;
         const double w = ring ? 1.0 : kFilmWeight * fluid::weight(d, re_f_);
         if (ring && r.y() >= 0.5 * l0_) top_u += p.velocity[jj].x(), top_n += 1;
@@ -489,6 +509,7 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
       m += w * r * r.transpose() / (d * d);
     }
     eps_[k] = voidage_from_grain_pnd(grain_pnd, n0_pnd_);
+    water_share_[k] = sw_kernel / n0_f_;
     if (sw <= 0) {
       // No water in reach: in air (p = 0) no fluid force; inside a submerged pack of grains
       // (p > 0, the pressure carried through the pack) the buoyancy of the solved field.

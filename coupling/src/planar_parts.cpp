@@ -87,6 +87,12 @@ std::size_t PlanarParts<2>::mark_outflows(const fluid::Particles<2>& p, double t
   return n;
 }
 
+std::size_t PlanarParts<2>::mark_inflow_sediment(const fluid::Particles<2>& p, std::span<std::uint8_t> keep) const {
+  std::size_t n = 0;
+  for (const auto& in : inflow_) n += in.mark_sediment(p, keep);
+  return n;
+}
+
 void PlanarParts<2>::forget_removed(const fluid::Particles<2>& p) {
   if (grains_) grains_->forget_missing(p);
 }

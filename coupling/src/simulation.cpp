@@ -87,8 +87,8 @@ std::pair<double, fluid::DtLimit> Simulation<D>::step_size(double t_stop) const 
   return {left / n, limit};
 }
 
-// Particles that leave the domain (a splash over an open tank top) or are taken by an
-// outflow are removed and counted, never silently lost.
+// Particles that leave the domain (a splash over an open tank top), are taken by an outflow
+// or, sediment, reach an inflow's buffer zone are removed and counted, never silently lost.
 template <int D>
 void Simulation<D>::remove_outside() {
   const auto& lo = cfg_.fluid.domain_lo;
@@ -96,7 +96,7 @@ void Simulation<D>::remove_outside() {
   keep_.assign(p_.size(), 1);
   const std::size_t taken = planar_.mark_outflows(p_, time_, keep_);
   outflow_removed_ += taken;
-  std::size_t out = taken;
+  std::size_t out = taken + planar_.mark_inflow_sediment(p_, keep_);
 #pragma omp parallel for schedule(static, fluid::kParticleChunk) reduction(+ : out)
   for (std::ptrdiff_t ii = 0; ii < static_cast<std::ptrdiff_t>(p_.size()); ++ii) {
     const auto i = static_cast<std::size_t>(ii);

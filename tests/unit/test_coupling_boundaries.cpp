@@ -177,3 +177,24 @@ TEST(coupling_boundaries, outflow_removes_moving_particles_past_the_boundary_abo
   EXPECT_EQ(mark_outflow(o, p, 2.0, keep), 3u);
   EXPECT_EQ(keep[1], 0);
 }
+
+// Sediment that reaches the inflow's buffer zone (a grain thrown upstream onto the piston) is
+// marked for removal; the piston's water, free water and sediment outside the zone are not.
+TEST(coupling_boundaries, sediment_in_the_inflow_buffer_is_marked_for_removal) {
+  const double l0 = 0.01;
+  InflowSpec s = channel_inflow();  // x = 0, base 0.1, 5 rows: the zone is 0 <= x <= 0.04, 0.1 <= y <= 0.155
+  s.buffer = 4;
+  Inflow in(s, l0);
+  Particles<2> p;
+  p.add(V(0.005, 0.105), V::Zero(), Kind::Water);     // 0: the piston's water
+  p.add(V(0.02, 0.12), V::Zero(), Kind::Sediment);    // 1: a grain inside the zone
+  p.add(V(0.035, 0.153), V::Zero(), Kind::Sediment);  // 2: on the piston's top row: inside
+  p.add(V(0.02, 0.17), V::Zero(), Kind::Sediment);    // 3: above the zone, falling: not yet
+  p.add(V(0.06, 0.12), V::Zero(), Kind::Sediment);    // 4: downstream of the zone
+  p.add(V(0.02, 0.12), V::Zero(), Kind::WallSurface); // 5: walls never
+  in.adopt(p);
+  std::vector<std::uint8_t> keep(p.size(), 1);
+  keep[2] = 0;  // already marked by another boundary: not counted twice
+  EXPECT_EQ(in.mark_sediment(p, keep), 1u);
+  EXPECT_EQ(keep, (std::vector<std::uint8_t>{1, 0, 0, 1, 1, 1}));
+}

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <string>
 
 using namespace scour::testing;
 
@@ -38,16 +39,19 @@ TEST(validation_impact_rule, a_landing_jet_front_digs_by_impact_and_a_standing_j
   EXPECT_GT(s["n_pick_shear"].back() - s["n_pick_shear"][soon], 2 * (total - by_arrival));
 }
 
-// The same jet in dem mode, the landing front on freshly released grains. With the reaction
-// `balanced` the explicit take-back of the cell's excess, 0.91 F_p, follows the grain's
-// instantaneous pressure force and feeds a pressure spike in a pocket of released grains (the
-// run stops unstable at 0.37 s); `balanced-still` takes back the still-water buoyancy's excess,
-// a constant, and must run through the landing and the standing jet, grains dug and counted.
-TEST(validation_impact_rule, dem_mode_survives_the_landing_with_the_still_water_reaction) {
-  const fs::path out = scratch("plunging_jet_dem");
-  const Result r = run_scour("run " + case_file("plunging_jet.toml").string() +
-                             " --quiet --threads 1 --set sediment.mode=dem --set sediment.pressure_reaction=balanced-still"
-                             " --set time.end=1.0 --out " + out.string());
+// The same jet in dem mode, the landing front on freshly released grains. The reaction of the
+// grains' pressure force is taken back from the water around them (`balanced`: 0.91 F_p of the
+// flow; `balanced-still`: the still-water buoyancy's excess). Taken back in full from the one or
+// two water particles that reach a pocket of released grains, it followed their own
+// acceleration and ran away (the run stopped unstable at 0.37 s with `balanced`); taken back in
+// proportion to the water around each grain, both forms must run through the landing and the
+// standing jet, grains dug and every bed particle accounted for.
+namespace {
+void survives_the_landing(const std::string& reaction) {
+  const fs::path out = scratch("plunging_jet_dem_" + reaction);
+  const std::string set = reaction.empty() ? "" : " --set sediment.pressure_reaction=" + reaction;
+  const Result r = run_scour("run " + case_file("plunging_jet.toml").string() + " --quiet --threads 1 --set sediment.mode=dem" +
+                             set + " --set time.end=1.0 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   const Series s = read_series(out / "series.csv");
   const double bed0 = s["n_bed"][0];
@@ -57,8 +61,15 @@ TEST(validation_impact_rule, dem_mode_survives_the_landing_with_the_still_water_
     ASSERT_EQ(s["n_bed"][i] + s["n_sediment"][i] + s["n_removed_sediment"][i], bed0) << "t = " << s["time"][i];
     picked = s["n_pick_impact"][i] + s["n_pick_shear"][i];
   }
-  std::printf("dem plunging jet, balanced-still: %.0f picks by 1 s, %.0f grains moving at the end\n", picked,
-              s["n_sediment"].back());
+  std::printf("dem plunging jet, %s: %.0f picks by 1 s, %.0f grains moving at the end\n",
+              reaction.empty() ? "default reaction" : reaction.c_str(), picked, s["n_sediment"].back());
   EXPECT_GT(s["n_pick_impact"].back(), 0.0) << "the landing front digs";
   EXPECT_GT(s["time"].back(), 0.99);
+}
+}  // namespace
+
+TEST(validation_impact_rule, dem_mode_survives_the_landing_with_the_default_reaction) { survives_the_landing(""); }
+
+TEST(validation_impact_rule, dem_mode_survives_the_landing_with_the_still_water_reaction) {
+  survives_the_landing("balanced-still");
 }

@@ -47,6 +47,10 @@ class Inflow {
   // from the line. Returns the number of particles generated. Allocation-free once `p`
   // has the capacity for them.
   std::size_t apply(fluid::Particles<2>& p, const fluid::Particles<2>& before, double t, double dt);
+  // Sediment inside the buffer zone (a grain thrown upstream onto the piston) is marked for
+  // removal (keep = 0): the piston's prescribed water cannot make room for it, and a new column
+  // would be generated on top of it. Returns the number marked.
+  std::size_t mark_sediment(const fluid::Particles<2>& p, std::span<std::uint8_t> keep) const;
 
   // The only state that changes (restart): the x of the last generated column.
   double last_column() const { return x_last_; }

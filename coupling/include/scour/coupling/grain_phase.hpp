@@ -162,6 +162,11 @@ class GrainPhase {
   // equation (docs/coupling.md §3): exchange 0 (it returns all of F_p, the cell gives its own
   // on top), field 1, balanced l0³/V (the exchange takes back the cell's excess).
   double cell_share() const;
+  // The part of the cell's excess that `balanced` and `balanced-still` take back from grain k's
+  // water (docs/coupling.md §3): 1 where water fills at least kFullWaterShare of the grain's
+  // kernel, falling in proportion below it.
+  double excess_taken_back(std::size_t k) const;
+  static constexpr double kFullWaterShare = 0.25;
   double step_dt_ = 0;    // the fluid step of the current step() (not state: set before use)
 
   GrainParams gp_;
@@ -172,6 +177,7 @@ class GrainPhase {
   double vol_;     // grain volume π d³/6
   double m_w_;     // water particle mass ρ l0³ (2D: a slab one spacing deep)
   double n0_pnd_, re_f_;
+  double n0_f_;    // kernel-weight sum of a full lattice within re_f_ (the water share's reference)
   sediment::DemSolver<2> dem_;
 
   // Buffers (resized, never shrunk).
@@ -186,6 +192,7 @@ class GrainPhase {
   // Whether grain k has left its pocket (rejoin_distance, rejoin_time) and may rejoin the bed.
   bool left_pocket(std::size_t k) const;
   std::vector<double> eps_, slow_;  // slow_: time at rest near anchor_, -1 none
+  std::vector<double> water_share_;  // kernel weight of the water within re_f_ over n0_f_ (fluid_at_grains)
   std::vector<Eigen::Vector2d> anchor_;
   // How the fluid acts on a grain this step (fluid_at_grains): no fluid (in air), water in
   // reach (drag, added mass, pressure), or in a submerged pack without water in reach (the

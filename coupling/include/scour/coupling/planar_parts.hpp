@@ -81,6 +81,8 @@ class PlanarParts<2> {
   std::size_t apply_inflows(fluid::Particles<2>& p, const fluid::Particles<2>& before, double time, double dt);
   // Marks (keep = 0) the particles the outflows take at `time`; returns how many.
   std::size_t mark_outflows(const fluid::Particles<2>& p, double time, std::span<std::uint8_t> keep) const;
+  // Sediment that reached an inflow's buffer zone (Inflow::mark_sediment), marked for removal.
+  std::size_t mark_inflow_sediment(const fluid::Particles<2>& p, std::span<std::uint8_t> keep) const;
   // After particles left the store: the DEM forgets their grains.
   void forget_removed(const fluid::Particles<2>& p);
 
@@ -135,6 +137,7 @@ class PlanarParts<3> {
   void move_grains(fluid::Particles<3>&, const fluid::Particles<3>&, fluid::FluidSolver<3>&, double) {}
   std::size_t apply_inflows(fluid::Particles<3>&, const fluid::Particles<3>&, double, double) { return 0; }
   std::size_t mark_outflows(const fluid::Particles<3>&, double, std::span<std::uint8_t>) const { return 0; }
+  std::size_t mark_inflow_sediment(const fluid::Particles<3>&, std::span<std::uint8_t>) const { return 0; }
   void forget_removed(const fluid::Particles<3>&) {}
   bool has_inflow() const { return false; }
   bool has_outflow() const { return false; }
