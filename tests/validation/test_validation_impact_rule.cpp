@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
 #include <string>
 
 using namespace scour::testing;
@@ -72,4 +73,25 @@ TEST(validation_impact_rule, dem_mode_survives_the_landing_with_the_default_reac
 
 TEST(validation_impact_rule, dem_mode_survives_the_landing_with_the_still_water_reaction) {
   survives_the_landing("balanced-still");
+}
+
+// The feedback showed in every seeded member, not only in the run as shipped: with the
+// take-back in full, 16 of 16 seeded members stopped unstable at 0.32-0.69 s (docs/validation.md
+// "Why the impact rule hardly fires"). Four seeded members to 1 s must all complete.
+TEST(validation_impact_rule, dem_mode_seeded_members_all_survive_the_landing) {
+  const fs::path out = scratch("plunging_jet_dem_members");
+  const Result r = run_scour("ensemble " + case_file("plunging_jet.toml").string() +
+                             " -n 4 --jobs 2 --threads 1 --quiet --set sediment.mode=dem --set time.end=1.0 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(out / "members.csv");
+  std::string line;
+  std::getline(in, line);  // header
+  int completed = 0, rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    if (line.find(",completed,") != std::string::npos) ++completed;
+    else ADD_FAILURE() << "member did not complete: " << line;
+  }
+  EXPECT_EQ(rows, 4);
+  EXPECT_EQ(completed, 4);
 }
