@@ -34,7 +34,7 @@ std::size_t Inflow::max_generated(double t0, double t1) const {
 }
 
 void Inflow::adopt(fluid::Particles<2>& p) {
-  const double x_end = s_.x + s_.buffer * l0_;
+  const double x_end = buffer_end();
   const double top = s_.base + rows_ * l0_;
   bool any = false;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -48,7 +48,7 @@ void Inflow::adopt(fluid::Particles<2>& p) {
 }
 
 std::size_t Inflow::apply(fluid::Particles<2>& p, const fluid::Particles<2>& before, double t, double dt) {
-  const double x_end = s_.x + s_.buffer * l0_;
+  const double x_end = buffer_end();
   const fluid::Vec<2> u(u_, 0.0);
   const std::size_t n = std::min(p.size(), before.size());
   for (std::size_t i = 0; i < n; ++i) {
@@ -81,7 +81,7 @@ std::size_t Inflow::apply(fluid::Particles<2>& p, const fluid::Particles<2>& bef
 }
 
 std::size_t Inflow::mark_sediment(const fluid::Particles<2>& p, std::span<std::uint8_t> keep) const {
-  const double x_end = s_.x + s_.buffer * l0_;
+  const double x_end = buffer_end();
   const double top = s_.base + (rows_ + 0.5) * l0_;  // the piston's top row, and half a spacing above it
   std::size_t marked = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {

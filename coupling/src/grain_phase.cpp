@@ -314,8 +314,6 @@ int GrainPhase::run_substeps(const fluid::Particles<2>& p, double dt) {
   const double cw = 2.0 * kWaterContactDamping * std::sqrt(kw * m_w_);
   const bool exchange_p = gp_.pressure_reaction == PressureReaction::Exchange;
   const double share = cell_share();
-  const bool takes_back = gp_.pressure_reaction == PressureReaction::Balanced ||
-                          gp_.pressure_reaction == PressureReaction::BalancedStill;
   // balanced-still: the cell's excess reaction, taken back at the still-water buoyancy
   const V2 still_excess = gp_.pressure_reaction == PressureReaction::BalancedStill
                               ? V2((l0_ * l0_ * l0_ / vol_ - 1.0) * (-fc_.density * vol_) * fc_.gravity)
@@ -370,9 +368,10 @@ int GrainPhase::run_substeps(const fluid::Particles<2>& p, double dt) {
       load_[k] += m_s_ * fc_.gravity + f;
       // pressure_reaction = field or balanced: the grain's cell in the pressure equation gives
       // the water the reaction of cell_share() F_p; the exchange returns the rest. The balanced
-      // forms take the cell's excess back in proportion to the water around the grain
-      // (excess_taken_back); where it is all taken back, the expression is the one of before.
-      const double back = takes_back ? excess_taken_back(k) : 1.0;
+      // forms take the cell's excess, (share - 1) F_p + still_excess, back in proportion to the
+      // water around the grain (excess_taken_back; field has no excess). Where it is all taken
+      // back, the expression is the one of before, bit for bit.
+      const double back = excess_taken_back(k);
       impulse_[k] += exchange_p  ? V2(h * f)
                      : back == 1.0 ? V2(h * (f - share * fp_[k] - still_excess))
                                    : V2(h * (f - fp_[k] - back * ((share - 1.0) * fp_[k] + still_excess)));
@@ -488,9 +487,10 @@ void GrainPhase::fluid_at_grains(const fluid::Particles<2>& p, const fluid::Part
         // The undisturbed flow: a uniform mean over the ring r_in <= r < r_f, where the grain's
         // own displacement flow (a dipole) averages out; the nearest ring moves with the grain.
         // Water only inside r_in (a grain in a thin film): kernel weights there.
-        sw_kernel += fluid::weight(d, re_f_);
+        const double wk = fluid::weight(d, re_f_);
+        sw_kernel += wk;
         const bool ring = r2 >= ri2;
-        const double w = ring ? 1.0 : kFilmWeight * fluid::weight(d, re_f_);
+        const double w = ring ? 1.0 : kFilmWeight * wk;
         if (ring && r.y() >= 0.5 * l0_) top_u += p.velocity[jj].x(), top_n += 1;
         if (ring && r.y() <= -0.5 * l0_) bottom_u += p.velocity[jj].x(), bottom_n += 1;
         sw += w;

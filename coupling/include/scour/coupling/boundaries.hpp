@@ -57,6 +57,7 @@ class Inflow {
   void set_last_column(double x) { x_last_ = x; }
 
  private:
+  double buffer_end() const { return s_.x + s_.buffer * l0_; }  // x where the piston zone ends
   InflowSpec s_;
   double l0_;
   int rows_;
