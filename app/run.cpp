@@ -211,6 +211,7 @@ void write_summary(const scene::Case& c, const RunOptions& opt, const coupling::
       .set("removed_sediment", sim.removed_sediment())
       .set("outflow_particles", sim.outflow_removed())
       .set("generated_particles", sim.generated())
+      .set("rewetted_particles", sim.erosion() ? sim.erosion()->total_rewetted() : 0L)
       .set("skipped", sim.skipped())
       .set("snapshots", snapshots)
       .set("checkpoints", checkpoints)

@@ -103,6 +103,8 @@ void save_erosion(io::Archive& a, const std::string& prefix, const ErosionModel:
   a.put_int(prefix + "slopes_dirty", s.slopes_dirty ? 1 : 0);
   a.put_int(prefix + "total_shear", s.total_shear);
   a.put_int(prefix + "total_impact", s.total_impact);
+  a.put_int<std::uint8_t>(prefix + "covered", s.covered);
+  a.put_int(prefix + "total_rewetted", s.total_rewetted);
   save_bed(a, prefix + "bed.", s.bed);
 }
 
@@ -131,6 +133,10 @@ void restore_erosion(const io::Archive& a, const std::string& prefix, std::size_
   s.slopes_dirty = a.integer(prefix + "slopes_dirty") != 0;
   s.total_shear = a.integer(prefix + "total_shear");
   s.total_impact = a.integer(prefix + "total_impact");
+  // Checkpoints written before the rewetting rule hold no covered slots: none is followed.
+  if (a.i64.count(prefix + "covered")) a.get_int(prefix + "covered", s.covered, static_cast<long>(n));
+  else s.covered.assign(n, 0);
+  s.total_rewetted = a.i64.count(prefix + "total_rewetted") ? a.integer(prefix + "total_rewetted") : 0;
   restore_bed(a, prefix + "bed.", columns, s.bed);
 }
 

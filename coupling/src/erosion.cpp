@@ -116,6 +116,7 @@ void ErosionModel::resize_slots() {
   last_u_.resize(n, 0.0);
   last_v_.resize(n, 0.0);
   has_last_.resize(n, 0);
+  covered_.resize(n, 0);
 }
 
 void ErosionModel::forget(std::size_t s) {
@@ -185,6 +186,7 @@ ErosionReport ErosionModel::apply(fluid::Particles<2>& p, const fluid::Neighbour
     for (auto& s : scratch_) s.reserve(64);
   }
   bed_.locate(p);
+  rewet(p, list, rep);
   if (slopes_dirty_) update_slopes(p);
 
   // Time mode: this step samples at k tau for k = first .. first + taken - 1, the sample times
@@ -305,27 +307,68 @@ int ErosionModel::resettle(fluid::Particles<2>& p, std::size_t i, const fluid::N
   // bed lies against it. Made a dummy, it would hold no pressure, nothing would keep that
   // water out of the bed, and it would drift into the lattice until the PND limit stopped
   // the run (seen in backfill: 5.09 n0, the water 0.07 l0 from an inner particle).
-  constexpr double kExposedToWater = 1.5;  // × l0
-  const double exposed2 = kExposedToWater * kExposedToWater * l0_ * l0_;
-  auto touches_water = [&](std::size_t j) {
-    for (int k : list.of(j)) {
-      const auto kk = static_cast<std::size_t>(k);
-      if (p.kind[kk] == fluid::Kind::Water && (p.position[kk] - p.position[j]).squaredNorm() < exposed2) return true;
-    }
-    return false;
-  };
   int covered = 0;
   for (int j : list.of(i)) {
     const auto jj = static_cast<std::size_t>(j);
     if (p.kind[jj] != fluid::Kind::WallSurface || !(p.flags[jj] & fluid::flag::movable_bed)) continue;
     if ((p.position[jj] - p.position[i]).norm() >= re) continue;
-    if (touches_water(jj)) continue;  // still exposed: water lies against it
+    if (touches_water(p, list, jj)) continue;  // still exposed: water lies against it
     if (fixed_pnd(jj) >= cover_ratio * n0) {
       p.kind[jj] = fluid::Kind::Dummy;
+      const int t = bed_.slot_of(p.id[jj]);
+      if (t >= 0) covered_[static_cast<std::size_t>(t)] = 1;
       ++covered;
     }
   }
   return covered;
+}
+
+bool ErosionModel::touches_water(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std::size_t j) const {
+  const double exposed2 = kExposedToWater * kExposedToWater * l0_ * l0_;
+  for (int k : list.of(j)) {
+    const auto kk = static_cast<std::size_t>(k);
+    if (p.kind[kk] == fluid::Kind::Water && (p.position[kk] - p.position[j]).squaredNorm() < exposed2) return true;
+  }
+  return false;
+}
+
+// The same rule later: a particle the cover check made a dummy is exposed again once water
+// reaches it (a grain that rejoined the bed over it and a neighbour can leave a pocket of one
+// cell whose floor it is; water that gets in finds no pressure under it and sinks into the
+// lattice until the PND limit stops the run: seen in the seawall case, dem mode, 10 mm).
+void ErosionModel::rewet(fluid::Particles<2>& p, const fluid::NeighbourList& list, ErosionReport& rep) {
+  for (std::size_t s = 0; s < covered_.size(); ++s) {
+    if (!covered_[s]) continue;
+    const int i = bed_.index(static_cast<int>(s));
+    if (i < 0 || p.kind[static_cast<std::size_t>(i)] != fluid::Kind::Dummy) {  // exposed by (13), or picked
+      covered_[s] = 0;
+      continue;
+    }
+    // A dummy has no row of its own in the list: the water near it is in the rows of the bed
+    // particles around it that are not dummies (within 2.1 l0 of it, their rows reach 3.1 l0).
+    const Vec2 xi = p.position[static_cast<std::size_t>(i)];
+    const double exposed2 = kExposedToWater * kExposedToWater * l0_ * l0_;
+    bool wet = false;
+    for (int t : bed_.neighbours(static_cast<int>(s))) {
+      const int j = bed_.index(t);
+      if (j < 0 || p.kind[static_cast<std::size_t>(j)] == fluid::Kind::Dummy) continue;
+      for (int k : list.of(static_cast<std::size_t>(j))) {
+        const auto kk = static_cast<std::size_t>(k);
+        if (p.kind[kk] == fluid::Kind::Water && (p.position[kk] - xi).squaredNorm() < exposed2) {
+          wet = true;
+          break;
+        }
+      }
+      if (wet) break;
+    }
+    if (!wet) continue;
+    p.kind[static_cast<std::size_t>(i)] = fluid::Kind::WallSurface;
+    forget(s);
+    covered_[s] = 0;
+    slopes_dirty_ = true;
+    ++rep.rewetted;
+    ++total_rewetted_;
+  }
 }
 
 // Eq. (13): the bed dummies within r_e·d of a picked particle become surface particles, with
@@ -343,8 +386,8 @@ void ErosionModel::expose(fluid::Particles<2>& p, int slot, ErosionReport& rep) 
 }
 
 ErosionModel::State ErosionModel::state() const {
-  return {ring_u_,  ring_v_, samples_, next_sample_,  last_time_,    last_u_,       last_v_,
-          has_last_, theta_, flow_,    slopes_dirty_, total_shear_, total_impact_, bed_.state()};
+  return {ring_u_,  ring_v_, samples_,     next_sample_,  last_time_,    last_u_,  last_v_,
+          has_last_, theta_, flow_,        slopes_dirty_, total_shear_, total_impact_, covered_, total_rewetted_, bed_.state()};
 }
 
 void ErosionModel::set_state(State s) {
@@ -361,6 +404,9 @@ void ErosionModel::set_state(State s) {
   slopes_dirty_ = s.slopes_dirty;
   total_shear_ = s.total_shear;
   total_impact_ = s.total_impact;
+  if (s.covered.size() == covered_.size()) covered_ = s.covered;  // (checkpoints before it: none)
+  else std::fill(covered_.begin(), covered_.end(), 0);
+  total_rewetted_ = s.total_rewetted;
   bed_.set_state(std::move(s.bed));
 }
 

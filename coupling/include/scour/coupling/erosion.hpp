@@ -99,6 +99,7 @@ struct ErosionReport {
   int picked_impact = 0;  // this step, by rule (11) alone
   int picked_slump = 0;   // this step, released by the slope check (slump.hpp)
   int exposed = 0;        // dummies turned into surface particles by (13)
+  int rewetted = 0;       // this step, covered particles water reached again (ErosionModel::apply)
 };
 
 class ErosionModel {
@@ -146,6 +147,7 @@ class ErosionModel {
   double slope(int slot) const { return theta_[static_cast<std::size_t>(slot)]; }
   long total_shear() const { return total_shear_; }
   long total_impact() const { return total_impact_; }
+  long total_rewetted() const { return total_rewetted_; }  // covered particles exposed again (rewet)
 
   // Restart state: the averaging windows, slopes and totals, and the bed's own state. The
   // bed geometry itself is rebuilt from the case. set_state takes a state of this model's
@@ -162,6 +164,8 @@ class ErosionModel {
     std::vector<Vec2> flow;
     bool slopes_dirty = true;
     long total_shear = 0, total_impact = 0;
+    std::vector<std::uint8_t> covered;  // per slot: made a dummy by resettle's cover check
+    long total_rewetted = 0;
     MovableBed::State bed;
   };
   State state() const;
@@ -173,6 +177,11 @@ class ErosionModel {
   void resize_slots();
   void expose(fluid::Particles<2>& p, int slot, ErosionReport& rep);
   void forget(std::size_t slot);  // an empty window: the slot has just become surface
+  // Water within kExposedToWater l0 of particle j (the list holds j's neighbours).
+  bool touches_water(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std::size_t j) const;
+  static constexpr double kExposedToWater = 1.5;  // × l0
+  // Re-exposes the covered slots that water has reached again (apply()).
+  void rewet(fluid::Particles<2>& p, const fluid::NeighbourList& list, ErosionReport& rep);
   // Records one sample (u_b, v_b) at slot s and tests (9) and (11) on the windows then.
   Pick sample(std::size_t s, double u_b, double v_b);
 
@@ -191,10 +200,13 @@ class ErosionModel {
   std::vector<double> last_u_, last_v_;
   std::vector<std::uint8_t> has_last_;
   std::vector<Pick> pick_;
+  // Slots that resettle's cover check made inner particles, and are still: apply() makes one
+  // a surface particle again when water comes within kExposedToWater of it.
+  std::vector<std::uint8_t> covered_;
   std::vector<std::vector<Vec2>> scratch_;  // per thread: fit points / water velocities
   std::vector<int> near_;                   // resettle: slots near the new bed particle
   bool slopes_dirty_ = true;
-  long total_shear_ = 0, total_impact_ = 0;
+  long total_shear_ = 0, total_impact_ = 0, total_rewetted_ = 0;
 };
 
 }  // namespace scour::coupling
