@@ -332,6 +332,18 @@ bool ErosionModel::touches_water(const fluid::Particles<2>& p, const fluid::Neig
   return false;
 }
 
+bool ErosionModel::any_covered() const {
+  return std::find(covered_.begin(), covered_.end(), std::uint8_t{1}) != covered_.end();
+}
+
+ErosionReport ErosionModel::rewet_only(fluid::Particles<2>& p, const fluid::NeighbourList& list) {
+  ErosionReport rep;
+  if (!any_covered()) return rep;
+  bed_.locate(p);
+  rewet(p, list, rep);
+  return rep;
+}
+
 // The same rule later: a particle the cover check made a dummy is exposed again once water
 // reaches it (a grain that rejoined the bed over it and a neighbour can leave a pocket of one
 // cell whose floor it is; water that gets in finds no pressure under it and sinks into the

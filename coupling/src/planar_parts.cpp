@@ -104,7 +104,13 @@ void PlanarParts<2>::set_sediment_hold(const fluid::Particles<2>& p, fluid::Flui
 void PlanarParts<2>::erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid, double time, double dt) {
   last_erosion_ = {};
   sand_stale_ = true;  // the fluid step moved the sediment
-  if (!erosion_ || !erosion_enabled_ || time < erosion_start_) return;
+  if (!erosion_) return;
+  if (!erosion_enabled_ || time < erosion_start_) {  // the pick-up rules are off; the bed's own rule is not
+    if (!erosion_->any_covered()) return;
+    if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
+    last_erosion_ = erosion_->rewet_only(p, fluid.grid().list());
+    return;
+  }
   if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
   last_erosion_ = erosion_->apply(p, fluid.grid().list(), time, dt);
   slump_.apply(p, *erosion_, fluid.grid().list(), sand_, time, last_erosion_);

@@ -584,48 +584,56 @@ TEST(coupling_erosion, a_covered_bed_particle_that_water_reaches_again_is_expose
   // two outer grains): every covered particle within 1.5 spacings of that water is a surface
   // particle again after the next step, with an empty window; the covered ones farther away
   // stay dummies, and so does a dummy of the initial lattice that water reaches (the rule is
-  // the cover check's, undone).
-  Scene sc(9, 5, 0);
-  const double re = 2.1 * l0;
-  double n0 = 0;  // PND of a full square lattice at r_e = 2.1 l0
-  for (int a = -3; a <= 3; ++a)
-    for (int b = -3; b <= 3; ++b)
-      if ((a || b) && std::hypot(a, b) * l0 < re) n0 += fluid::weight(std::hypot(a, b) * l0, re);
-  ErosionModel m(steps(), l0, sc.p);
-  std::vector<std::size_t> grains;
-  for (double x : {3.5, 4.5, 5.5}) {
-    grains.push_back(sc.p.size());
-    sc.p.add(Vec2(x * l0, 0.5 * l0), Vec2::Zero(), Kind::WallSurface, fluid::flag::movable_bed);
-    m.add_slot(sc.p.id.back(), sc.p.position.back());
+  // the cover check's, undone). The same whether the pick-up rules are on (apply) or off
+  // (rewet_only: erosion.enabled = false, or before erosion.start_time).
+  for (const bool pickup_off : {false, true}) {
+    SCOPED_TRACE(pickup_off ? "rewet_only" : "apply");
+    Scene sc(9, 5, 0);
+    const double re = 2.1 * l0;
+    double n0 = 0;  // PND of a full square lattice at r_e = 2.1 l0
+    for (int a = -3; a <= 3; ++a)
+      for (int b = -3; b <= 3; ++b)
+        if ((a || b) && std::hypot(a, b) * l0 < re) n0 += fluid::weight(std::hypot(a, b) * l0, re);
+    ErosionModel m(steps(), l0, sc.p);
+    std::vector<std::size_t> grains;
+    for (double x : {3.5, 4.5, 5.5}) {
+      grains.push_back(sc.p.size());
+      sc.p.add(Vec2(x * l0, 0.5 * l0), Vec2::Zero(), Kind::WallSurface, fluid::flag::movable_bed);
+      m.add_slot(sc.p.id.back(), sc.p.position.back());
+    }
+    sc.rebuild();
+    m.locate(sc.p);
+    int covered = 0;
+    for (auto g : grains) covered += m.resettle(sc.p, g, sc.list, 2.1, n0, 0.9);
+    std::vector<std::size_t> dummies;  // covered by the grains
+    for (std::size_t i = 0; i < sc.p.size(); ++i)
+      if (sc.p.kind[i] == Kind::Dummy && std::abs(sc.p.position[i][1] + 0.5 * l0) < 1e-9) dummies.push_back(i);
+    ASSERT_EQ(covered, 3);
+    ASSERT_EQ(dummies.size(), 3u);
+    // the middle grain's place taken by water; a water particle inside the lattice, by an
+    // original dummy (0.3 l0 from the one at (1.5, -1.5) l0)
+    sc.p.kind[grains[1]] = Kind::Water;
+    sc.p.flags[grains[1]] = 0;
+    sc.p.add(Vec2(1.5 * l0, -1.2 * l0), Vec2::Zero(), Kind::Water, 0);
+    const std::vector<Kind> before = sc.p.kind;
+    sc.rebuild(false);  // the covered particles have no rows: their water is in their neighbours'
+    EXPECT_TRUE(m.any_covered());
+    const auto r = pickup_off ? m.rewet_only(sc.p, sc.list) : m.apply(sc.p, sc.list, kTau, kTau);
+    int rewetted = 0;
+    for (auto i : dummies) {
+      const bool near = (sc.p.position[i] - sc.p.position[grains[1]]).norm() < 1.5 * l0;
+      EXPECT_EQ(sc.p.kind[i], near ? Kind::WallSurface : Kind::Dummy) << "at " << sc.p.position[i].transpose() / l0;
+      rewetted += near;
+    }
+    EXPECT_EQ(rewetted, 3);  // the middle one 1 l0 below the water, the outer ones sqrt(2) l0 off
+    EXPECT_EQ(r.rewetted, rewetted);
+    for (std::size_t i = 0; i < sc.p.size(); ++i) {
+      if (std::find(dummies.begin(), dummies.end(), i) != dummies.end()) continue;
+      EXPECT_EQ(sc.p.kind[i], before[i]) << i;
+    }
+    // and the state carries the covered slots: none left to follow
+    for (auto c : m.state().covered) EXPECT_EQ(c, 0);
+    EXPECT_FALSE(m.any_covered());
+    EXPECT_EQ(m.total_rewetted(), 3);
   }
-  sc.rebuild();
-  m.locate(sc.p);
-  int covered = 0;
-  for (auto g : grains) covered += m.resettle(sc.p, g, sc.list, 2.1, n0, 0.9);
-  std::vector<std::size_t> dummies;  // covered by the grains
-  for (std::size_t i = 0; i < sc.p.size(); ++i)
-    if (sc.p.kind[i] == Kind::Dummy && std::abs(sc.p.position[i][1] + 0.5 * l0) < 1e-9) dummies.push_back(i);
-  ASSERT_EQ(covered, 3);
-  ASSERT_EQ(dummies.size(), 3u);
-  // the middle grain's place taken by water; a water particle inside the lattice, by an
-  // original dummy (0.3 l0 from the one at (1.5, -1.5) l0)
-  sc.p.kind[grains[1]] = Kind::Water;
-  sc.p.flags[grains[1]] = 0;
-  sc.p.add(Vec2(1.5 * l0, -1.2 * l0), Vec2::Zero(), Kind::Water, 0);
-  const std::vector<Kind> before = sc.p.kind;
-  sc.rebuild(false);  // the covered particles have no rows: their water is in their neighbours'
-  const auto r = m.apply(sc.p, sc.list, kTau, kTau);
-  int rewetted = 0;
-  for (auto i : dummies) {
-    const bool near = (sc.p.position[i] - sc.p.position[grains[1]]).norm() < 1.5 * l0;
-    EXPECT_EQ(sc.p.kind[i], near ? Kind::WallSurface : Kind::Dummy) << "at " << sc.p.position[i].transpose() / l0;
-    rewetted += near;
-  }
-  EXPECT_EQ(rewetted, 3);  // the middle one 1 l0 below the water, the outer ones sqrt(2) l0 off
-  EXPECT_EQ(r.rewetted, rewetted);
-  for (std::size_t i = 0; i < sc.p.size(); ++i) {
-    if (std::find(dummies.begin(), dummies.end(), i) == dummies.end()) EXPECT_EQ(sc.p.kind[i], before[i]) << i;
-  }
-  // and the state carries the covered slots: none left to follow
-  for (auto c : m.state().covered) EXPECT_EQ(c, 0);
 }

@@ -125,6 +125,12 @@ class ErosionModel {
   // it becomes Sediment with the given velocity and leaves the bed, and the dummies within
   // r_e d of it are exposed (13). Call locate(p) before the slots' indices are read again.
   void release(fluid::Particles<2>& p, int slot, const Vec2& velocity, ErosionReport& rep);
+  // The rule of apply() that is the bed's own, not the pick-up model's, for steps on which the
+  // pick-up rules are off (erosion.enabled = false, before erosion.start_time): a particle that
+  // resettle's cover check made a dummy is a surface particle again once water comes within
+  // kExposedToWater l0 of it. Does nothing while no slot is covered.
+  ErosionReport rewet_only(fluid::Particles<2>& p, const fluid::NeighbourList& list);
+  bool any_covered() const;
   // Finds the bed's particles in the current store (MovableBed::locate).
   void locate(const fluid::Particles<2>& p) { bed_.locate(p); }
 
