@@ -312,7 +312,7 @@ int ErosionModel::resettle(fluid::Particles<2>& p, std::size_t i, const fluid::N
     const auto jj = static_cast<std::size_t>(j);
     if (p.kind[jj] != fluid::Kind::WallSurface || !(p.flags[jj] & fluid::flag::movable_bed)) continue;
     if ((p.position[jj] - p.position[i]).norm() >= re) continue;
-    if (touches_water(p, list, jj)) continue;  // still exposed: water lies against it
+    if (water_within(p, list, jj, p.position[jj])) continue;  // still exposed: water lies against it
     if (fixed_pnd(jj) >= cover_ratio * n0) {
       p.kind[jj] = fluid::Kind::Dummy;
       const int t = bed_.slot_of(p.id[jj]);
@@ -323,11 +323,12 @@ int ErosionModel::resettle(fluid::Particles<2>& p, std::size_t i, const fluid::N
   return covered;
 }
 
-bool ErosionModel::touches_water(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std::size_t j) const {
+bool ErosionModel::water_within(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std::size_t j,
+                                const Vec2& x) const {
   const double exposed2 = kExposedToWater * kExposedToWater * l0_ * l0_;
   for (int k : list.of(j)) {
     const auto kk = static_cast<std::size_t>(k);
-    if (p.kind[kk] == fluid::Kind::Water && (p.position[kk] - p.position[j]).squaredNorm() < exposed2) return true;
+    if (p.kind[kk] == fluid::Kind::Water && (p.position[kk] - x).squaredNorm() < exposed2) return true;
   }
   return false;
 }
@@ -359,20 +360,12 @@ void ErosionModel::rewet(fluid::Particles<2>& p, const fluid::NeighbourList& lis
     // A dummy has no row of its own in the list: the water near it is in the rows of the bed
     // particles around it that are not dummies (within 2.1 l0 of it, their rows reach 3.1 l0).
     const Vec2 xi = p.position[static_cast<std::size_t>(i)];
-    const double exposed2 = kExposedToWater * kExposedToWater * l0_ * l0_;
-    bool wet = false;
-    for (int t : bed_.neighbours(static_cast<int>(s))) {
+    const auto nb = bed_.neighbours(static_cast<int>(s));
+    const bool wet = std::any_of(nb.begin(), nb.end(), [&](int t) {
       const int j = bed_.index(t);
-      if (j < 0 || p.kind[static_cast<std::size_t>(j)] == fluid::Kind::Dummy) continue;
-      for (int k : list.of(static_cast<std::size_t>(j))) {
-        const auto kk = static_cast<std::size_t>(k);
-        if (p.kind[kk] == fluid::Kind::Water && (p.position[kk] - xi).squaredNorm() < exposed2) {
-          wet = true;
-          break;
-        }
-      }
-      if (wet) break;
-    }
+      return j >= 0 && p.kind[static_cast<std::size_t>(j)] != fluid::Kind::Dummy &&
+             water_within(p, list, static_cast<std::size_t>(j), xi);
+    });
     if (!wet) continue;
     p.kind[static_cast<std::size_t>(i)] = fluid::Kind::WallSurface;
     forget(s);
@@ -416,8 +409,7 @@ void ErosionModel::set_state(State s) {
   slopes_dirty_ = s.slopes_dirty;
   total_shear_ = s.total_shear;
   total_impact_ = s.total_impact;
-  if (s.covered.size() == covered_.size()) covered_ = s.covered;  // (checkpoints before it: none)
-  else std::fill(covered_.begin(), covered_.end(), 0);
+  covered_ = std::move(s.covered);
   total_rewetted_ = s.total_rewetted;
   bed_.set_state(std::move(s.bed));
 }

@@ -105,13 +105,14 @@ void PlanarParts<2>::erode(fluid::Particles<2>& p, fluid::FluidSolver<2>& fluid,
   last_erosion_ = {};
   sand_stale_ = true;  // the fluid step moved the sediment
   if (!erosion_) return;
-  if (!erosion_enabled_ || time < erosion_start_) {  // the pick-up rules are off; the bed's own rule is not
-    if (!erosion_->any_covered()) return;
-    if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
+  // With the pick-up rules off the bed's own rule (rewet_only) still runs.
+  const bool picking = erosion_enabled_ && time >= erosion_start_;
+  if (!picking && !erosion_->any_covered()) return;
+  if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
+  if (!picking) {
     last_erosion_ = erosion_->rewet_only(p, fluid.grid().list());
     return;
   }
-  if (fluid.grid().list().offset.size() != p.size() + 1) fluid.rebuild_neighbours(p);
   last_erosion_ = erosion_->apply(p, fluid.grid().list(), time, dt);
   slump_.apply(p, *erosion_, fluid.grid().list(), sand_, time, last_erosion_);
   if (last_erosion_.picked_shear + last_erosion_.picked_impact + last_erosion_.picked_slump > 0)

@@ -183,8 +183,8 @@ class ErosionModel {
   void resize_slots();
   void expose(fluid::Particles<2>& p, int slot, ErosionReport& rep);
   void forget(std::size_t slot);  // an empty window: the slot has just become surface
-  // Water within kExposedToWater l0 of particle j (the list holds j's neighbours).
-  bool touches_water(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std::size_t j) const;
+  // A water particle of j's row in the list within kExposedToWater l0 of x.
+  bool water_within(const fluid::Particles<2>& p, const fluid::NeighbourList& list, std::size_t j, const Vec2& x) const;
   static constexpr double kExposedToWater = 1.5;  // × l0
   // Re-exposes the covered slots that water has reached again (apply()).
   void rewet(fluid::Particles<2>& p, const fluid::NeighbourList& list, ErosionReport& rep);
