@@ -175,9 +175,10 @@ TEST(validation_seawall, pickup_ensemble_digs_where_the_nappe_lands) {
 // A single run at 20 mm is a draw here: its bed-particle D_s moves in whole layers, and whether
 // a layer has come back by a given time turns on round-off (a change of the solver's round-off
 // took the unperturbed run from a refill to none). So the test runs a three-member seeded
-// ensemble and asks the majority. Of 8 seeded members at 20 mm, all 8 refilled a layer by 8 s
-// (5-6 by 6 s); with a member's chance of 8/9 (the unperturbed run counted), two of three fail
-// together about 3 % of the time that the round-off changes, and never for a given build.
+// ensemble and asks the majority. Of 24 seeded members at 20 mm, 20 refilled a layer by 8 s
+// with the wedge release of the slope check (21 with the top rule); with a member's chance of
+// 5/6, two of three fail together about 7 % of the time that the round-off changes, and never
+// for a given build.
 TEST(validation_seawall, dem_refills_part_of_the_hole_after_the_peak) {
   const fs::path out = scratch("seawall_dem_ensemble");
   char buf[200];
@@ -198,18 +199,21 @@ TEST(validation_seawall, dem_refills_part_of_the_hole_after_the_peak) {
     const double peak = *std::max_element(ds.begin(), ds.end());
     EXPECT_GE(peak, 2 * kSpacing) << "a hole must form before it can refill";
     // Resettled grains refill a hole at least two layers deep by at least one layer: some row
-    // has D_s one layer below an earlier one of two layers or more. The slack, far below one
-    // layer, keeps a refill of exactly one layer from rounding. The hole refills and is dug
-    // again several times in a run, so the refill is looked for over the whole run.
+    // has D_s one layer below an earlier one of two layers or more. The slack, a thousandth of
+    // a layer, keeps a refill of exactly one layer from failing by the residue of a rejoining
+    // grain's push-out to one spacing from the bed (a column refilled by one grain reads up
+    // to about 1e-8 m short of a whole layer). The hole refills and is dug again several
+    // times in a run, so the refill is looked for over the whole run.
+    const double slack = 1e-3 * kSpacing;
     double deepest = 0, refill = 0, refill_at = -1;
     for (std::size_t i = 0; i < ds.size(); ++i) {
-      if (deepest >= 2 * kSpacing - 1e-9 && deepest - ds[i] > refill) refill = deepest - ds[i], refill_at = t[i];
+      if (deepest >= 2 * kSpacing - slack && deepest - ds[i] > refill) refill = deepest - ds[i], refill_at = t[i];
       deepest = std::max(deepest, ds[i]);
     }
     std::printf("member %d: D_s (bed) peak %.3f m; largest refill of a hole of two layers or more: %.3f m (at t = %.2f s); "
                 "D_s on the sand surface: peak %.3f m, end %.3f m\n", m, peak, refill, refill_at,
                 *std::max_element(s["scour_depth_max"].begin(), s["scour_depth_max"].end()), s["scour_depth_max"].back());
-    refilled += refill >= kSpacing - 1e-9;
+    refilled += refill >= kSpacing - slack;
   }
   EXPECT_GE(refilled, 2) << "resettled grains refill at least one layer of a hole in most members";
 }

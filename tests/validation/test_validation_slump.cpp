@@ -1,12 +1,12 @@
 // The slope check (slump.hpp, docs/theory.md "Slopes that slump") on cases/slumping_hole.toml:
 // a pre-dug hole with 60 degree flanks in still water slumps in both modes (and relaxes to the
-// angle of repose in pickup mode with the repose hold, and in dem mode with the wedge rule over
-// seeded runs), and the same hole with 20 degree flanks, below the angle of repose, never moves.
+// angle of repose in pickup mode with the repose hold, and in dem mode over seeded runs), and the same hole with 20 degree flanks, below the angle of repose, never moves.
 #include "../support/bed_profile.hpp"
 #include "../support/run_scour.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -137,57 +137,86 @@ TEST(validation_slump, sixty_degree_flanks_slump_in_both_modes) {
   }
 }
 
-TEST(validation_slump, sixty_degree_flanks_in_dem_mode_relax_to_repose_and_rest_with_the_wedge_rule) {
-  // One run's flank angle is a draw of how a few dozen grains fall (a flank is eight grains
-  // high): the criterion is put on eight seeded members (seeds 1..8, jitter 0.01 l0, as
-  // `scour ensemble` makes them). With the failing wedge released at once
-  // (erosion.slump_release = wedge) and a grain rejoining the bed only once it has left its
-  // pocket (sediment.rejoin_time = 0), the mean flank lies within 5 deg of repose, the flanks
-  // scatter by less than 5 deg, and the hole comes to rest. With the default rule (top, and
-  // the 1 s rejoin fallback) the same members' flanks scatter by 9 deg about 38 deg and the
-  // releases go on at 14-25 a second (docs/validation.md "Slopes that slump").
+// Eight seeded members (seeds 1..8, jitter 0.01 l0, as `scour ensemble` makes them) of the
+// 60 degree hole in dem mode to 3 s with the extra keys `sets`: both flanks of each member's
+// final sand surface, and each member's releases after 2 s. Asserts what holds for any rule:
+// still water picks nothing, particles are conserved, the check releases the flanks and the
+// tank's ends never move.
+struct DemMembers {
+  std::vector<double> flanks;       // deg, two per member
+  std::vector<double> late;         // releases by the slope check after 2 s, one per member
+  double mean = 0, sd = 0;
+  int within = 0;                   // flanks within 5 deg of repose
+};
+DemMembers dem_members(const std::string& name, const std::string& sets) {
   constexpr int kMembers = 8;
-  const fs::path out = scratch("slump_dem_members");
+  const fs::path out = scratch(name);
   const Result r = run_scour("ensemble " + case_file("slumping_hole.toml").string() + " -n " + std::to_string(kMembers) +
-                             " --jobs 2 --threads 1 --quiet --set time.end=3 --set erosion.slump_release=wedge"
-                             " --set sediment.rejoin_time=0 --out " + out.string());
-  ASSERT_EQ(r.code, 0) << r.output;
-  std::vector<double> flanks;
+                             " --jobs 2 --threads 1 --quiet --set time.end=3" + sets + " --out " + out.string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  DemMembers d;
+  if (r.code != 0) return d;
   for (int m = 1; m <= kMembers; ++m) {
     SCOPED_TRACE("member " + std::to_string(m));
     const fs::path dir = member_dir(out, m);
     const Series s = read_series(dir / "series.csv");
-    ASSERT_GT(s.rows(), 10u);
-    ASSERT_NEAR(s["time"].back(), 3.0, 1e-9);
+    EXPECT_GT(s.rows(), 10u);
+    if (s.rows() <= 10u) return d;
+    EXPECT_NEAR(s["time"].back(), 3.0, 1e-9);
     EXPECT_EQ(s["n_pick_shear"].back() + s["n_pick_impact"].back(), 0.0) << "still water: only the slope check moves the bed";
     for (std::size_t i = 0; i < s.rows(); ++i)
-      ASSERT_EQ(s["n_bed"][i] + s["n_sediment"][i] + s["n_removed"][i], s["n_bed"][0] + s["n_sediment"][0]);
-    // at rest: at most three releases over the last second
+      EXPECT_EQ(s["n_bed"][i] + s["n_sediment"][i] + s["n_removed"][i], s["n_bed"][0] + s["n_sediment"][0]);
     double at2 = 0;
     for (std::size_t i = 0; i < s.rows(); ++i)
       if (s["time"][i] <= 2.0 + 1e-9) at2 = s["n_pick_slump"][i];
     EXPECT_GT(at2, 20.0) << "the slope check releases the flanks";
-    EXPECT_LE(s["n_pick_slump"].back() - at2, 3.0) << "the hole keeps slumping after 2 s";
+    d.late.push_back(s["n_pick_slump"].back() - at2);
     const auto sand = profiles(dir / "bed.csv", true);
     const auto& last = sand.rbegin()->second;
     double floor = 1e9;
     for (const auto& [x, z] : last)
       if (std::abs(x - 0.35) < 0.1) floor = std::min(floor, z);
-    flanks.push_back(flank_deg(last, 0.35, true, floor, 0.12));
-    flanks.push_back(flank_deg(last, 0.35, false, floor, 0.12));
+    d.flanks.push_back(flank_deg(last, 0.35, true, floor, 0.12));
+    d.flanks.push_back(flank_deg(last, 0.35, false, floor, 0.12));
     EXPECT_NEAR(last.front().second, 0.12, 1e-9) << "the tank's ends never move";
     EXPECT_NEAR(last.back().second, 0.12, 1e-9);
   }
-  double mean = 0, var = 0;
-  int within = 0;
-  for (double a : flanks) mean += a, within += std::abs(a - kRepose) <= 5.0;
-  mean /= static_cast<double>(flanks.size());
-  for (double a : flanks) var += (a - mean) * (a - mean);
-  const double sd = std::sqrt(var / static_cast<double>(flanks.size() - 1));
-  std::printf("dem, wedge rule, %d members at 3 s: flanks mean %.1f deg, sd %.1f deg, %d of %zu within 5 deg of repose (%.0f deg)\n",
-              kMembers, mean, sd, within, flanks.size(), kRepose);
-  EXPECT_NEAR(mean, kRepose, 5.0);
-  EXPECT_LT(sd, 5.0);
+  double var = 0;
+  for (double a : d.flanks) d.mean += a, d.within += std::abs(a - kRepose) <= 5.0;
+  d.mean /= static_cast<double>(d.flanks.size());
+  for (double a : d.flanks) var += (a - d.mean) * (a - d.mean);
+  d.sd = std::sqrt(var / static_cast<double>(d.flanks.size() - 1));
+  std::printf("dem%s, %d members at 3 s: flanks mean %.1f deg, sd %.1f deg, %d of %zu within 5 deg of repose (%.0f deg); "
+              "releases after 2 s %.0f-%.0f a member\n",
+              sets.c_str(), kMembers, d.mean, d.sd, d.within, d.flanks.size(), kRepose,
+              *std::min_element(d.late.begin(), d.late.end()), *std::max_element(d.late.begin(), d.late.end()));
+  return d;
+}
+
+TEST(validation_slump, sixty_degree_flanks_in_dem_mode_relax_to_repose_and_rest_with_the_wedge_rule) {
+  // One run's flank angle is a draw of how a few dozen grains fall (a flank is eight grains
+  // high): the criterion is put on eight seeded members. With the failing wedge released at
+  // once (erosion.slump_release = wedge, the default) and a grain rejoining the bed only once
+  // it has left its pocket (sediment.rejoin_time = 0), the mean flank lies within 5 deg of
+  // repose, the flanks scatter by less than 5 deg, and the hole comes to rest. With the top
+  // rule and the 1 s rejoin fallback the same members' flanks scatter by 9 deg about 38 deg
+  // and the releases go on at 14-25 a second (docs/validation.md "Slopes that slump").
+  const DemMembers d = dem_members("slump_dem_members", " --set erosion.slump_release=wedge --set sediment.rejoin_time=0");
+  ASSERT_EQ(d.flanks.size(), 16u);
+  for (double n : d.late) EXPECT_LE(n, 3.0) << "the hole keeps slumping after 2 s";
+  EXPECT_NEAR(d.mean, kRepose, 5.0);
+  EXPECT_LT(d.sd, 5.0);
+}
+
+TEST(validation_slump, sixty_degree_flanks_in_dem_mode_relax_to_repose_with_the_defaults) {
+  // The same members with the case's defaults (the wedge, and the 1 s rejoin fallback): the
+  // flanks are as near repose, but a grain that stays in its pocket rejoins the bed after
+  // 1 s and can fail again, so the hole does not come to rest (the releases after 2 s are
+  // printed, not asked).
+  const DemMembers d = dem_members("slump_dem_members_defaults", "");
+  ASSERT_EQ(d.flanks.size(), 16u);
+  EXPECT_NEAR(d.mean, kRepose, 5.0);
+  EXPECT_LT(d.sd, 5.0);
 }
 
 TEST(validation_slump, sixty_degree_flanks_relax_to_repose_with_the_repose_hold) {

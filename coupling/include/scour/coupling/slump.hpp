@@ -25,13 +25,13 @@ inline constexpr double kSlumpWindow = 5.0;  // × l0: reach of the repose cones
 // so the staircase of a gentle lattice slope is not a row of 45 degree cliffs.
 inline constexpr double kSlumpGauge = 1.0;
 
-// What a failing column loses at one check (erosion.slump_release). Top: its highest surface
-// bed particle, one per column per check, so that a face retreats no faster than a grain
-// can leave it. Wedge: every surface particle of a failing column whose top face stands
-// above the column's repose cone of the check's reading (by more than the slack), from the
-// top down, at once: the failing wedge moves as one. Released one at a time, the top grain
-// of a steep face lands in the nest of the step below, covers it from the check, and the
-// face keeps the angle of its lattice steps.
+// What a failing column loses at one check (erosion.slump_release). Wedge (the default):
+// every surface particle of a failing column whose top face stands above the column's repose
+// cone of the check's reading (by more than the slack), from the top down, at once: the
+// failing wedge moves as one. Top (the rule before it): its highest surface bed particle, one
+// per column per check. Released one at a time, the top grain of a steep face lands in the
+// nest of the step below, covers it from the check, and the face keeps the angle of its
+// lattice steps.
 enum class SlumpRelease { Top, Wedge };
 inline constexpr std::array kSlumpReleaseNames{core::Named{SlumpRelease::Top, "top"},
                                                core::Named{SlumpRelease::Wedge, "wedge"}};
@@ -47,7 +47,7 @@ struct SlumpParams {
   // sliding one diameter down the repose slope in water, sqrt(2 g' d sin φ) with
   // g' = g (s − 1)/(s + C_m): 0.23 m/s for d = 10 mm, s = 2.65, C_m = 0.5.
   double speed = 0.2;
-  SlumpRelease release = SlumpRelease::Top;  // erosion.slump_release
+  SlumpRelease release = SlumpRelease::Wedge;  // erosion.slump_release
   void validate() const;       // throws std::invalid_argument naming the key
 };
 
