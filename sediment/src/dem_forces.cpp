@@ -59,7 +59,7 @@ void DemSolver<D>::evaluate_pair_with(Pair& p, double hist_dt) {
     k.v_rel = vp_[p.i] - vp_[p.j] - spin_cross<D>(W(k.arm_i * wi + k.arm_j * wj), k.n);
     k.w_rel = wi - wj;
   }
-  const ContactForce<D> cf = contact_force<D, Normal>(cp_, p.c, k, hist_dt, p.h);
+  const ContactForce<D> cf = contact_force<D, Normal>(cp_, consts_[static_cast<std::size_t>(p.c)], k, hist_dt, p.h);
   p.touching = 1;
   p.f = cf.force_i;
   p.ti = cf.torque_i;
@@ -89,7 +89,7 @@ void DemSolver<D>::evaluate_wall_pair_with(WallPair& q, double hist_dt) {
   k.w_inc = w;
   k.v_rel = vp_[q.i] - spin_cross<D>(W(k.arm_i * wp_[q.i]), k.n);
   k.w_rel = wp_[q.i];
-  const ContactForce<D> cf = contact_force<D, Normal>(cp_, q.c, k, hist_dt, q.h);
+  const ContactForce<D> cf = contact_force<D, Normal>(cp_, consts_[static_cast<std::size_t>(q.c)], k, hist_dt, q.h);
   q.touching = 1;
   q.f = cf.force_i;
   q.t = cf.torque_i;

@@ -4,6 +4,7 @@
 #include "dem_internal.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -48,6 +49,15 @@ void DemSolver<D>::collect_history() {
 }
 
 template <int D>
+int DemSolver<D>::intern_constants(double mass, double radius, double roll_inertia) {
+  const ConstKey key{std::bit_cast<std::uint64_t>(mass), std::bit_cast<std::uint64_t>(radius),
+                     std::bit_cast<std::uint64_t>(roll_inertia)};
+  const auto [it, added] = const_index_.try_emplace(key, static_cast<int>(consts_.size()));
+  if (added) consts_.push_back(pair_constants(cp_, mass, radius, roll_inertia));
+  return it->second;
+}
+
+template <int D>
 void DemSolver<D>::rebuild() {
   const std::size_t n = g_.size();
   // 1. the histories of touching contacts (already collected by remove_grains)
@@ -58,6 +68,8 @@ void DemSolver<D>::rebuild() {
   const double dmax = g_.max_diameter();
   skin_ = np_.skin * dmax;
   pairs_.clear();
+  consts_.clear();
+  const_index_.clear();
   if (n > 1) {
     grid_.build(std::span<const V>(g_.position), dmax + skin_);
     grid_.for_each_pair(std::span<const V>(g_.position), dmax + skin_,
@@ -82,7 +94,7 @@ void DemSolver<D>::rebuild() {
                           const double ij = g_.inertia[j] + mj * rj * rj;
                           const double i_roll =
                               g_.fixed[j] ? ii : (g_.fixed[i] ? ij : reduced(ii, ij));
-                          p.c = pair_constants(cp_, m_eff, reduced(ri, rj), i_roll);
+                          p.c = intern_constants(m_eff, reduced(ri, rj), i_roll);
                           const std::int64_t ia = g_.id[i], ib = g_.id[j];
                           if (const auto* h = carried(std::min(ia, ib), std::max(ia, ib))) {
                             p.h = *h;
@@ -129,7 +141,7 @@ void DemSolver<D>::rebuild() {
       WallPair q;
       q.i = static_cast<int>(i);
       q.w = static_cast<int>(w);
-      q.c = pair_constants(cp_, g_.mass[i], r, g_.inertia[i] + g_.mass[i] * r * r);
+      q.c = intern_constants(g_.mass[i], r, g_.inertia[i] + g_.mass[i] * r * r);
       if (const auto* h = carried(g_.id[i], -1 - static_cast<std::int64_t>(w))) {
         q.h = *h;
         q.touching = 1;
@@ -186,12 +198,14 @@ void DemSolver<D>::rebuild_active_filtered() {
 template const ContactHistory<2>* DemSolver<2>::carried(std::int64_t, std::int64_t) const;
 template void DemSolver<2>::histories(std::vector<Carried>&) const;
 template void DemSolver<2>::collect_history();
+template int DemSolver<2>::intern_constants(double, double, double);
 template void DemSolver<2>::rebuild();
 template void DemSolver<2>::rebuild_active_full();
 template void DemSolver<2>::rebuild_active_filtered();
 template const ContactHistory<3>* DemSolver<3>::carried(std::int64_t, std::int64_t) const;
 template void DemSolver<3>::histories(std::vector<Carried>&) const;
 template void DemSolver<3>::collect_history();
+template int DemSolver<3>::intern_constants(double, double, double);
 template void DemSolver<3>::rebuild();
 template void DemSolver<3>::rebuild_active_full();
 template void DemSolver<3>::rebuild_active_filtered();

@@ -112,6 +112,45 @@ TEST(sediment_solver, GrainOnInclineHeldByTangentialSpring) {
   EXPECT_LT((s.grains().position[0] - x0).norm(), 1e-5 * kD);
 }
 
+TEST(sediment_solver, PairsOfUnequalGrainsKeepTheirOwnConstants) {
+  // Three head-on collisions at once in one solver, far apart, no gravity: two equal grains,
+  // a grain against one of twice its diameter, and a grain against a fixed grain. Each pair
+  // has its own reduced mass, radius and rolling inertia, and pairs share a stored set of
+  // constants only where these are equal; the linear law's damping is derived from the
+  // restitution for each pair's own reduced mass, so each rebounds with e and the free pairs
+  // keep their momentum. Within 3 %: at the default step the time integration gives 0.4992,
+  // 0.5065 and 0.4967 for e = 0.5 (0.4999, 0.5007, 0.5001 at a tenth of the step), while the
+  // constants of the equal pair given to the unequal one would give it about 0.60.
+  ContactParams p = sand();
+  p.friction = 0.0;  // head-on: no tangential load anyway
+  const double e = p.restitution, v0 = 0.1, gap = 1e-3;
+  Grains<2> g;
+  g.add(Vec<2>(0.0, 0.0), kD, kRho);                           // 0 - 1: equal
+  g.add(Vec<2>(kD + gap, 0.0), kD, kRho);
+  g.add(Vec<2>(0.0, 0.2), kD, kRho);                           // 2 - 3: d against 2d
+  g.add(Vec<2>(1.5 * kD + gap, 0.2), 2.0 * kD, kRho);
+  g.add(Vec<2>(0.0, 0.4), kD, kRho);                           // 4 - 5: against a fixed grain
+  g.add(Vec<2>(kD + gap, 0.4), kD, kRho, true);
+  g.velocity[0] = Vec<2>(v0, 0.0), g.velocity[1] = Vec<2>(-v0, 0.0);
+  g.velocity[2] = Vec<2>(v0, 0.0), g.velocity[3] = Vec<2>(-v0, 0.0);
+  g.velocity[4] = Vec<2>(v0, 0.0);
+  DemSolver<2> s(g, p, no_sleep());
+  const auto& G = s.grains();
+  const double m2 = G.mass[2], m3 = G.mass[3];
+  const double p23 = m2 * v0 - m3 * v0;
+  const double end = 0.1;
+  while (s.time() < end) s.step(Vec<2>::Zero(), {});
+  for (int k = 0; k < 3; ++k) {
+    SCOPED_TRACE("pair " + std::to_string(k));
+    const std::size_t a = 2 * k, b = 2 * k + 1;
+    const double before = 2.0 * v0 - (k == 2 ? v0 : 0.0);  // closing speed
+    const double after = G.velocity[b].x() - G.velocity[a].x();  // opening speed
+    EXPECT_NEAR(after / before, e, 0.03 * e);
+  }
+  EXPECT_NEAR(m2 * G.velocity[2].x() + m3 * G.velocity[3].x(), p23, 1e-12 * m2 * v0);
+  EXPECT_EQ(G.velocity[5].norm(), 0.0);
+}
+
 TEST(sediment_solver, ContactHistorySurvivesRebuild) {
   // A grain resting in the groove between two fixed grains, pushed sideways by a
   // constant external force below the Coulomb limit: the tangential springs carry it.

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <unordered_map>
 #include <vector>
 
 #include "scour/sediment/cell_grid.hpp"
@@ -133,21 +134,40 @@ class DemSolver {
   void touching(std::size_t i, std::vector<int>& out) const;
 
  private:
+  // A candidate contact. Its constants are an index into consts_: the pairs of a bed of equal
+  // grains share a handful of distinct constant sets, and a pair that carried its own 88
+  // bytes of them read twice its size from memory every step (the 1e5-grain bed is bound by
+  // that traffic).
   struct Pair {
     int i, j;
-    PairConstants c;
+    int c = 0;  // consts_[c]
+    std::uint8_t touching = 0;
     ContactHistory<D> h;
     V f = V::Zero();
     W ti = W::Zero(), tj = W::Zero();
-    std::uint8_t touching = 0;
   };
   struct WallPair {
     int i, w;
-    PairConstants c;
+    int c = 0;  // consts_[c]
+    std::uint8_t touching = 0;
     ContactHistory<D> h;
     V f = V::Zero();
     W t = W::Zero();
-    std::uint8_t touching = 0;
+  };
+  // The index in consts_ of pair_constants(cp_, mass, radius, roll_inertia), added if new
+  // (keyed by the arguments' bits: equal arguments give equal constants).
+  int intern_constants(double mass, double radius, double roll_inertia);
+  struct ConstKey {
+    std::uint64_t m, r, ir;  // the bits of mass, radius, roll inertia
+    bool operator==(const ConstKey&) const = default;
+  };
+  struct ConstKeyHash {
+    std::size_t operator()(const ConstKey& k) const {
+      std::uint64_t h = k.m * 0x9E3779B97F4A7C15ull;
+      h ^= (k.r + 0x7F4A7C159E3779B9ull + (h << 6) + (h >> 2));
+      h ^= (k.ir + 0x94D049BB133111EBull + (h << 6) + (h >> 2));
+      return static_cast<std::size_t>(h);
+    }
   };
   struct Carried {
     std::int64_t a, b;  // ids (a < b), or (grain id, −1 − wall) for walls
@@ -210,6 +230,8 @@ class DemSolver {
   std::vector<W> ext_t_last_;
 
   std::vector<Pair> pairs_;
+  std::vector<PairConstants> consts_;        // the distinct constants of pairs_ and wall_pairs_
+  std::unordered_map<ConstKey, int, ConstKeyHash> const_index_;  // rebuild's lookup into consts_
   std::vector<int> pair_start_, pair_list_;  // CSR: pairs of each grain, increasing id
   std::vector<WallPair> wall_pairs_;         // sorted by grain
   std::vector<int> wall_start_;              // CSR offsets into wall_pairs_
