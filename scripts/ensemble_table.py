@@ -2,13 +2,17 @@
 """One Markdown table row per ensemble of a scour case: what docs/validation.md tabulates.
 
 usage: scripts/ensemble_table.py LABEL=ENSEMBLE_DIR [LABEL=ENSEMBLE_DIR ...] [--probe scour_depth_max]
-                                 [--ref-x 0 1.5]
+                                 [--ref-x 0 1.5] [--at 3,5,7,9,10]
 
 Per ensemble (scour ensemble's output): members completed, the probe's final value as
 mean ± 95 % CI (std) and its min–max, the peak of the mean series and its time, the deepest
 column of the mean bed profile within --ref-x (x where the mean z_bed is lowest against the
 initial profile, from bed_ensemble.csv), the shear, impact and slope-check releases as mean ± CI, and the
 mean wall time of a member.
+
+With --at T1,T2,...: instead, one row per time and one column per ensemble and probe
+(scour_depth_max, the sand surface, and scour_depth_bed, the bed particles): the members' mean
+± its 95 % interval at the last row of ensemble.csv at or before each time.
 """
 import argparse
 import csv
@@ -21,12 +25,39 @@ def rows(path):
         return list(csv.DictReader(f))
 
 
+def at_table(runs, times):
+    cols = [("scour_depth_max", "sand"), ("scour_depth_bed", "bed particles")]
+    series = []
+    head = "| t (s) |"
+    for spec in runs:
+        label, d = spec.split("=", 1)
+        series.append(rows(os.path.join(d, "ensemble.csv")))
+        head += "".join(f" {label}, {name} |" for _, name in cols)
+    print(head)
+    print("|---|" + "---|" * (len(cols) * len(runs)))
+    for t in times:
+        line = f"| {t:g} |"
+        for e in series:
+            before = [r for r in e if float(r["time"]) <= t + 1e-9]
+            if not before:
+                line += " – |" * len(cols)
+                continue
+            r = before[-1]
+            for probe, _ in cols:
+                line += f" {float(r[probe + '_mean']):.3f} ± {float(r[probe + '_ci95']):.3f} |" if probe + "_mean" in r else " – |"
+        print(line)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--probe", default="scour_depth_max")
     ap.add_argument("--ref-x", nargs=2, type=float, default=[0.0, 1.5])
+    ap.add_argument("--at", help="comma-separated times (s): D_s of the mean at each, both surfaces")
     a = ap.parse_args()
+    if a.at:
+        at_table(a.runs, [float(t) for t in a.at.split(",")])
+        return
     print(f"| ensemble | members | final {a.probe} (m): mean ± 95 % CI (std) | min–max | peak of the mean (t) "
           "| deepest column x (m) | picks shear / impact / slope | wall per member (s) |")
     print("|---|---|---|---|---|---|---|---|")

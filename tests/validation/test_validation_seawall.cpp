@@ -138,7 +138,8 @@ TEST(validation_seawall, pickup_coarse_discharge_and_accounting) {
 // 0.01 l0). One run is a draw: its sand surface moves in whole layers and the hole's depth at
 // a given time turns on round-off. Of 24 seeded members, 14 to 16 (two builds) were two layers
 // deep at 6 s (mean 0.039-0.043 m), and at 10 s, where the hole is near its peak, 15 of 16
-// (mean 0.057 m, std 0.012 m): so the depth is asked of the members' mean at 10 s, with
+// (mean 0.057 m, std 0.012 m; 16 of 16, 0.063 m and 0.014 m with the wedge release of the
+// slope check): so the depth is asked of the members' mean at 10 s, with
 // about three standard errors to spare. The deepest column lay within half and one and a half
 // times the ballistic landing at 6 s in each of those 16 members, and is asked of each member.
 TEST(validation_seawall, pickup_ensemble_digs_where_the_nappe_lands) {
