@@ -61,4 +61,17 @@ inline double steepest_slope_deg(const std::vector<std::pair<double, double>>& p
   return worst;
 }
 
+// The hole's area below the reference profile `ref` (the same columns, e.g. the first time's
+// rows) over the columns with x in [lo, hi]: the sum of how far each column lies below its
+// reference (columns above it count 0), times the column width.
+inline double hole_area(const std::vector<std::pair<double, double>>& p, const std::vector<std::pair<double, double>>& ref,
+                        double lo, double hi) {
+  if (p.size() != ref.size() || p.size() < 2) return 0.0;
+  const double dx = p[1].first - p[0].first;
+  double a = 0;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p[k].first >= lo && p[k].first <= hi) a += std::max(ref[k].second - p[k].second, 0.0);
+  return a * dx;
+}
+
 }  // namespace scour::testing
