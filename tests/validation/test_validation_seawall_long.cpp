@@ -48,11 +48,8 @@ Refill refills(const std::string& mode) {
     f.r.push_back(peak > 0 ? (peak - end) / peak : 0.0);
     std::printf("%s member %d: hole area peak %.5f m2, end %.5f m2, refill %.2f\n", mode.c_str(), m, peak, end, f.r.back());
   }
-  for (double x : f.r) f.mean += x;
-  f.mean /= static_cast<double>(f.r.size());
-  double var = 0;
-  for (double x : f.r) var += (x - f.mean) * (x - f.mean);
-  f.sd = std::sqrt(var / static_cast<double>(f.r.size() - 1));
+  f.mean = sample_mean(f.r);
+  f.sd = std::sqrt(sample_variance(f.r));
   return f;
 }
 

@@ -1,6 +1,7 @@
 // The slope check (slump.hpp, docs/theory.md "Slopes that slump") on cases/slumping_hole.toml:
 // a pre-dug hole with 60 degree flanks in still water slumps in both modes (and relaxes to the
-// angle of repose in pickup mode with the repose hold, and in dem mode over seeded runs), and the same hole with 20 degree flanks, below the angle of repose, never moves.
+// angle of repose in pickup mode with the repose hold, and in dem mode over seeded runs), and
+// the same hole with 20 degree flanks, below the angle of repose, never moves.
 #include "../support/bed_profile.hpp"
 #include "../support/run_scour.hpp"
 
@@ -119,9 +120,9 @@ TEST(validation_slump, sixty_degree_flanks_slump_in_both_modes) {
                 mode.c_str(), s["n_pick_slump"].back(), s["n_pick_shear"].back() + s["n_pick_impact"].back(), a0, b0, a, b, floor, kRepose);
     // pickup: the released heavy liquid spreads, and the flanks end far below the angle of
     // repose in every run. dem: the flank angles at 3 s are a draw of the falling grains,
-    // 14–57 deg over seeded members with a mean of 36–38 deg with this default rule
-    // (docs/validation.md "Slopes that slump", scripts/slump_flanks.py): one run's angle is
-    // printed above, not asserted; the wedge rule's members are asserted below.
+    // 19–34 deg over 24 seeded members with the default wedge rule (14–57 with the top rule;
+    // docs/validation.md "Slopes that slump", scripts/slump_flanks.py): one run's angle is
+    // printed above, not asserted; the seeded members are asserted below.
     if (mode == "pickup") {
       EXPECT_LE(a, kRepose + 5) << "left flank steeper than repose + 5 deg";
       EXPECT_LE(b, kRepose + 5) << "right flank steeper than repose + 5 deg";
@@ -181,11 +182,9 @@ DemMembers dem_members(const std::string& name, const std::string& sets) {
     EXPECT_NEAR(last.front().second, 0.12, 1e-9) << "the tank's ends never move";
     EXPECT_NEAR(last.back().second, 0.12, 1e-9);
   }
-  double var = 0;
-  for (double a : d.flanks) d.mean += a, d.within += std::abs(a - kRepose) <= 5.0;
-  d.mean /= static_cast<double>(d.flanks.size());
-  for (double a : d.flanks) var += (a - d.mean) * (a - d.mean);
-  d.sd = std::sqrt(var / static_cast<double>(d.flanks.size() - 1));
+  d.mean = sample_mean(d.flanks);
+  d.sd = std::sqrt(sample_variance(d.flanks));
+  d.within = static_cast<int>(std::count_if(d.flanks.begin(), d.flanks.end(), [](double a) { return std::abs(a - kRepose) <= 5.0; }));
   std::printf("dem%s, %d members at 3 s: flanks mean %.1f deg, sd %.1f deg, %d of %zu within 5 deg of repose (%.0f deg); "
               "releases after 2 s %.0f-%.0f a member\n",
               sets.c_str(), kMembers, d.mean, d.sd, d.within, d.flanks.size(), kRepose,
