@@ -1,8 +1,9 @@
 // The reference paper's seawall case (cases/seawall_backwash.toml, PAPER.md §5) at CI size:
 // the shipped case at l0 = 20 mm. Asserts the discharge over the crest, the pick-up model's
 // monotone never-picked bed and that every particle is accounted for, in one pickup run; a
-// scour hole in the sand surface where the nappe lands, in a seeded pickup ensemble; and that
-// in dem mode resettled grains refill part of the hole.
+// scour hole in the sand surface where the nappe lands, in a seeded pickup ensemble; and, at
+// the shipped 10 mm, that in dem mode grains that settle back refill part of the hole.
+#include "../support/bed_profile.hpp"
 #include "../support/run_scour.hpp"
 
 #include "scour/scene/case.hpp"
@@ -19,10 +20,6 @@ namespace {
 
 constexpr double kSpacing = 0.02;  // m, coarse (the shipped case runs at 0.01)
 constexpr double kEnd = 6.0;       // s: past the first seconds of the nappe on the sand
-// s: the dem run's end. The hole peaks at 6-9 s, and a refill by 6 s is a draw: of 8 seeded
-// members at 20 mm (scour ensemble, jitter 0.01 l0), 6 refilled a layer by 6 s, all 8 by 8 s
-// (5 and 8 with the over-corrected V-cycle solver).
-constexpr double kDemEnd = 8.0;
 constexpr double kQ = 0.033;       // m²/s, the paper's unit discharge (the case's inflow)
 constexpr double kWall = 0.6;      // m, crest above the toe
 
@@ -173,48 +170,58 @@ TEST(validation_seawall, pickup_ensemble_digs_where_the_nappe_lands) {
   EXPECT_GE(sum / kMembers, 2 * kSpacing) << "the members' mean hole is at least two grain layers deep";
 }
 
-// A single run at 20 mm is a draw here: its bed-particle D_s moves in whole layers, and whether
-// a layer has come back by a given time turns on round-off (a change of the solver's round-off
-// took the unperturbed run from a refill to none). So the test runs a three-member seeded
-// ensemble and asks the majority. Of 24 seeded members at 20 mm, 20 refilled a layer by 8 s
-// with the wedge release of the slope check (21 with the top rule); with a member's chance of
-// 5/6, two of three fail together about 7 % of the time that the round-off changes, and never
-// for a given build.
-TEST(validation_seawall, dem_refills_part_of_the_hole_after_the_peak) {
-  const fs::path out = scratch("seawall_dem_ensemble");
-  char buf[200];
-  std::snprintf(buf, sizeof buf, " -n 3 --jobs 1 --threads 1 --quiet --set particles.spacing=%g --set time.end=%g --set sediment.mode=dem",
-                kSpacing, kDemEnd);
-  const Result r = run_scour("ensemble " + case_file("seawall_backwash.toml").string() + buf + " --out " + out.string());
+// dem mode at the paper's own spacing (l0 = 10 mm, the full 10 s), one seeded member (seed 1,
+// jitter 0.01 l0, as `scour ensemble` makes its member 1): the grains that settle back refill part
+// of the hole after its peak, on the sand surface (the paper's D_s definition), and the grains
+// that rejoin the bed have mostly left their pocket. At 20 mm the hole is two or three grains
+// deep and its refill a draw (of 24 seeded members 12 had refilled 5 % of its area or more); at
+// 10 mm the eight seeded members (seeds 1-8) refilled 20-32 % of it (seed 1: 31 %), and 72-83 %
+// of their rejoins lay a diameter or more from where the grain left the bed (39-54 % with the
+// 1 s rejoin fallback of earlier versions, sediment.rejoin_time = 1; docs/validation.md "On the
+// sand surface"). About 150 s on one thread.
+TEST(validation_seawall, dem_refills_the_hole_after_its_peak_with_grains_that_left_their_pocket) {
+  constexpr double kL0 = 0.01;            // m: the shipped case's spacing, d = l0
+  constexpr double kLo = 0.1, kHi = 0.8;  // m from the wall: the hole and its rims
+  const fs::path out = scratch("seawall_dem_10mm");
+  const Result r = run_scour("run " + case_file("seawall_backwash.toml").string() +
+                             " --threads 1 --quiet --set sediment.mode=dem --set case.seed=1 --set particles.jitter=0.01 --out " +
+                             out.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  int refilled = 0;
-  for (int m = 1; m <= 3; ++m) {
-    SCOPED_TRACE("member " + std::to_string(m));
-    const Series s = read_series(member_dir(out, m) / "series.csv");
-    // Measured on the top of the bed particles (scour_depth_bed), which is what resettlement
-    // changes: a grain that rejoins the bed raises it. The sand surface (scour_depth_max) counts
-    // the grain as sand as soon as it rests, before it rejoins, and its gauge foot does not
-    // enter a pit one column wide, so its peak is lower (one run at 20 mm: 0.028 m against 0.06 m).
-    const auto& ds = s["scour_depth_bed"];
-    const auto& t = s["time"];
-    const double peak = *std::max_element(ds.begin(), ds.end());
-    EXPECT_GE(peak, 2 * kSpacing) << "a hole must form before it can refill";
-    // Resettled grains refill a hole at least two layers deep by at least one layer: some row
-    // has D_s one layer below an earlier one of two layers or more. The slack, a thousandth of
-    // a layer, keeps a refill of exactly one layer from failing by the residue of a rejoining
-    // grain's push-out to one spacing from the bed (a column refilled by one grain reads up
-    // to about 1e-8 m short of a whole layer). The hole refills and is dug again several
-    // times in a run, so the refill is looked for over the whole run.
-    const double slack = 1e-3 * kSpacing;
-    double deepest = 0, refill = 0, refill_at = -1;
-    for (std::size_t i = 0; i < ds.size(); ++i) {
-      if (deepest >= 2 * kSpacing - slack && deepest - ds[i] > refill) refill = deepest - ds[i], refill_at = t[i];
-      deepest = std::max(deepest, ds[i]);
-    }
-    std::printf("member %d: D_s (bed) peak %.3f m; largest refill of a hole of two layers or more: %.3f m (at t = %.2f s); "
-                "D_s on the sand surface: peak %.3f m, end %.3f m\n", m, peak, refill, refill_at,
-                *std::max_element(s["scour_depth_max"].begin(), s["scour_depth_max"].end()), s["scour_depth_max"].back());
-    refilled += refill >= kSpacing - slack;
+  const fs::path& dir = out;
+  const Series s = read_series(dir / "series.csv");
+  ASSERT_GT(s.rows(), 100u);
+  EXPECT_NEAR(s["time"].back(), 10.0, 1e-6);
+  const double peak_depth = *std::max_element(s["scour_depth_max"].begin(), s["scour_depth_max"].end());
+  EXPECT_GE(peak_depth, 2 * kL0) << "a hole at least two grains deep must form before it can refill";
+  // The hole's area below the initial sand surface: its peak and its end.
+  const auto by_time = profiles(dir / "bed.csv", true);
+  ASSERT_GT(by_time.size(), 50u);
+  const auto& ref = by_time.begin()->second;
+  double peak = 0, end = 0, t_peak = 0;
+  for (const auto& [t, p] : by_time) {
+    end = hole_area(p, ref, kLo, kHi);
+    if (end > peak) peak = end, t_peak = t;
   }
-  EXPECT_GE(refilled, 2) << "resettled grains refill at least one layer of a hole in most members";
+  ASSERT_GT(peak, 0.0);
+  const double refill = (peak - end) / peak;
+  // Rejoins: how far each grain was from where it left the bed when it rejoined.
+  std::ifstream f(dir / "rejoined.csv");
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line, "id,x_from,z_from,x_to,z_to,distance,moving_time");
+  int rejoins = 0, far = 0;
+  while (std::getline(f, line)) {
+    long id;
+    double x0, z0, x1, z1, dist, moving;
+    if (std::sscanf(line.c_str(), "%ld,%lf,%lf,%lf,%lf,%lf,%lf", &id, &x0, &z0, &x1, &z1, &dist, &moving) != 7) continue;
+    ++rejoins;
+    far += dist >= kL0 - 1e-9;
+  }
+  std::printf("dem, 10 mm, seed 1: D_s peak %.3f m, end %.3f m; hole area peak %.5f m2 (t = %.2f s), end %.5f m2, "
+              "refill %.2f; %d rejoins, %d of them a diameter or more from their pick\n",
+              peak_depth, s["scour_depth_max"].back(), peak, t_peak, end, refill, rejoins, far);
+  EXPECT_GE(refill, 0.1) << "grains that settle back refill a tenth of the hole's area after its peak";
+  ASSERT_GT(rejoins, 20) << "grains rejoin the bed";
+  // 72-83 % over seeds 1-8 (mean 77 %, sd 4 %); 39-54 % with the 1 s fallback.
+  EXPECT_GE(far, 0.6 * rejoins) << "most rejoined grains have left their pocket";
 }

@@ -62,7 +62,7 @@ TEST(validation_seawall_long, dem_refills_the_hole_after_its_peak_more_than_pick
   ASSERT_EQ(pickup.r.size(), static_cast<std::size_t>(kMembers));
   std::printf("refill of the hole's area after its peak, mean (std) of %d members: dem %.2f (%.2f), pickup %.2f (%.2f)\n",
               kMembers, dem.mean, dem.sd, pickup.mean, pickup.sd);
-  // Measured (docs/validation.md): dem 0.21 (0.06), pickup 0.06 (0.06). The dem mean's 95 %
+  // Measured (docs/validation.md): dem 0.27 (0.04), pickup 0.06 (0.06). The dem mean's 95 %
   // interval (Student t, 3 degrees of freedom) lies above 0: the grains that settle back
   // refill the hole. And dem refills more than pickup's heavy liquid, which carries the sand
   // out of the hole and seaward: the paper's "no re-deposition" that dem mode is built to fix.

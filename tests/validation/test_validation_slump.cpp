@@ -192,28 +192,19 @@ DemMembers dem_members(const std::string& name, const std::string& sets) {
   return d;
 }
 
-TEST(validation_slump, sixty_degree_flanks_in_dem_mode_relax_to_repose_and_rest_with_the_wedge_rule) {
+TEST(validation_slump, sixty_degree_flanks_in_dem_mode_relax_to_repose_and_rest_with_the_defaults) {
   // One run's flank angle is a draw of how a few dozen grains fall (a flank is eight grains
-  // high): the criterion is put on eight seeded members. With the failing wedge released at
-  // once (erosion.slump_release = wedge, the default) and a grain rejoining the bed only once
-  // it has left its pocket (sediment.rejoin_time = 0), the mean flank lies within 5 deg of
-  // repose, the flanks scatter by less than 5 deg, and the hole comes to rest. With the top
-  // rule and the 1 s rejoin fallback the same members' flanks scatter by 9 deg about 38 deg
-  // and the releases go on at 14-25 a second (docs/validation.md "Slopes that slump").
-  const DemMembers d = dem_members("slump_dem_members", " --set erosion.slump_release=wedge --set sediment.rejoin_time=0");
+  // high): the criterion is put on eight seeded members. With the case's defaults, the failing
+  // wedge released at once (erosion.slump_release = wedge) and a grain rejoining the bed only
+  // once it has left its pocket (sediment.rejoin_time = 0), the mean flank lies within 5 deg
+  // of repose, the flanks scatter by less than 5 deg, and the hole comes to rest. With the top
+  // rule and the 1 s rejoin fallback of earlier versions the same members' flanks scatter by
+  // 9 deg about 38 deg and the releases go on at 14-25 a second; with the wedge and the
+  // fallback the flanks are as near repose but the releases go on at 7-16 a member after 2 s
+  // (docs/validation.md "Slopes that slump").
+  const DemMembers d = dem_members("slump_dem_members", "");
   ASSERT_EQ(d.flanks.size(), 16u);
   for (double n : d.late) EXPECT_LE(n, 3.0) << "the hole keeps slumping after 2 s";
-  EXPECT_NEAR(d.mean, kRepose, 5.0);
-  EXPECT_LT(d.sd, 5.0);
-}
-
-TEST(validation_slump, sixty_degree_flanks_in_dem_mode_relax_to_repose_with_the_defaults) {
-  // The same members with the case's defaults (the wedge, and the 1 s rejoin fallback): the
-  // flanks are as near repose, but a grain that stays in its pocket rejoins the bed after
-  // 1 s and can fail again, so the hole does not come to rest (the releases after 2 s are
-  // printed, not asked).
-  const DemMembers d = dem_members("slump_dem_members_defaults", "");
-  ASSERT_EQ(d.flanks.size(), 16u);
   EXPECT_NEAR(d.mean, kRepose, 5.0);
   EXPECT_LT(d.sd, 5.0);
 }

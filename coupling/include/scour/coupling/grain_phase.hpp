@@ -56,7 +56,7 @@ struct GrainParams {
   // (GrainPhase::excess_taken_back).
   bool take_back_supported = false;
   double rejoin_distance = 1.0;  // × d: a grain may rejoin the bed once this far from where it left it
-  double rejoin_time = 1.0;      // s: ... or once this long a moving grain (0: the distance alone)
+  double rejoin_time = 0.0;      // s: ... or once this long a moving grain (0: the distance alone)
   bool resettle = true;          // grains at rest on the bed rejoin it
   double resettle_speed = 0.02;  // m/s: mean speed over resettle_time below this counts as at rest
   double resettle_time = 0.05;   // s at rest (and supported, touching the bed) before rejoining
