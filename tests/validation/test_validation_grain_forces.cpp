@@ -4,6 +4,7 @@
 // - the terminal velocity at two density ratios against the Dallavalle drag law (bisection);
 // - a grain resting on the floor in still water: the water as still as without it, and the
 //   floor carrying the grain's submerged weight on top of the hydrostatic load.
+#include "../support/resting_grain.hpp"
 #include "../support/run_scour.hpp"
 #include "../support/settling.hpp"
 
@@ -141,67 +142,6 @@ TEST(validation_grain_forces, water_receives_the_settling_grains_weight_once_wit
   EXPECT_GT(sum[1] / weight, 1.2) << "field: a cell of water's buoyancy, (6/pi) times the sphere's";
   EXPECT_NEAR(sum[2] / weight, 1.0, 0.10) << "balanced: the grain's weight";
 }
-
-namespace {
-struct Resting {
-  double rms = 0;        // time mean of the water's rms speed (m/s)
-  double floor = 0;      // time mean of the floor's pressure load Σ p l0² over its surface particles (N)
-  double window = 0;     // mean pressure on the floor particles within ±1.5 l0 of x = 0.095 m less that 5-9 l0 beside it (Pa)
-  double support = 0;    // time mean of the grain's contact reaction on the floor at rest, m_s g − F_p,z (N)
-};
-
-// A grain (or none) resting on the floor of a still tank 0.15 m deep, over [0.2, 1.2] s; the
-// member `seed` of a seeded ensemble (case.seed = seed, particles.jitter = 0.01, as scour
-// ensemble makes them).
-Resting rest(bool grain, const std::string& reaction, int seed) {
-  const double t0 = 0.2, t1 = 1.2;
-  auto c = scour::scene::load_case(case_file("settling_grain.toml"),
-                                   {{"time.end", std::to_string(t1)},
-                                    {"sediment.pressure_reaction", "\"" + reaction + "\""},
-                                    {"case.seed", std::to_string(seed)},
-                                    {"particles.jitter", "0.01"}});
-  c.water[0].hi[1] = 0.15;
-  c.sediment_boxes[0].lo = {0.09, 0.0};  // the grain at (0.095, 0.005), on the floor particle below it
-  c.sediment_boxes[0].hi = {0.10, 0.01};
-  if (!grain) c.sediment_boxes.clear();
-  scour::coupling::Simulation<2> sim(tank_config(c), scour::scene::build_particles<2>(c));
-  Resting r;
-  double tw = 0;
-  const double l0 = 0.01;
-  while (sim.time() < t1 - 1e-12) {
-    const double before = sim.time();
-    sim.step(t1);
-    const double dt = sim.time() - before;
-    if (sim.time() < t0) continue;
-    const auto& p = sim.particles();
-    double u2 = 0, fl = 0, win = 0, far = 0;
-    int nw = 0, nwin = 0, nfar = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (p.kind[i] == scour::fluid::Kind::Water) u2 += p.velocity[i].squaredNorm(), ++nw;
-      if (p.kind[i] == scour::fluid::Kind::WallSurface && p.position[i].y() < 0 && p.position[i].y() > -l0 &&
-          p.position[i].x() > 0 && p.position[i].x() < 0.2) {
-        fl += p.pressure[i] * l0 * l0;
-        if (std::abs(p.position[i].x() - 0.095) < 1.5 * l0) win += p.pressure[i], ++nwin;
-        if (std::abs(p.position[i].x() - 0.095) > 5 * l0 && std::abs(p.position[i].x() - 0.095) < 9 * l0) far += p.pressure[i], ++nfar;
-      }
-    }
-    r.rms += dt * std::sqrt(u2 / nw);
-    r.floor += dt * fl;
-    r.window += dt * (win / nwin - far / nfar);
-    if (grain) {
-      const auto& g = sim.grains()->dem().grains();
-      for (std::size_t k = 0; k < g.size(); ++k)
-        if (!g.fixed[k]) {
-          const double m_s = 2650.0 * kVol;
-          r.support += dt * (m_s * kG - sim.grains()->pressure_force(k).y());
-        }
-    }
-    tw += dt;
-  }
-  r.rms /= tw, r.floor /= tw, r.window /= tw, r.support /= tw;
-  return r;
-}
-}  // namespace
 
 // Each quantity from six seeded members, because one run is a draw: the still water's own rms
 // speed differs by several per cent between members (0.058-0.064 m/s), and the unperturbed run
