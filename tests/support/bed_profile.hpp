@@ -74,4 +74,25 @@ inline double hole_area(const std::vector<std::pair<double, double>>& p, const s
   return a * dx;
 }
 
+// The hole's area (hole_area against the first time's profile, over x in [lo, hi]) through a
+// run's bed.csv: its peak, when it peaked, and its value at the last time; refill() is the fall
+// from the peak to the end as a fraction of the peak (scripts/hole_refill.py computes the same).
+struct HoleRefill {
+  double peak = 0, t_peak = 0, end = 0;
+  std::size_t times = 0;  // snapshot times read
+  double refill() const { return peak > 0 ? (peak - end) / peak : 0.0; }
+};
+inline HoleRefill hole_refill(const std::filesystem::path& bed_csv, double lo, double hi, bool sand = true) {
+  const auto by_time = profiles(bed_csv, sand);
+  HoleRefill h;
+  h.times = by_time.size();
+  if (by_time.empty()) return h;
+  const auto& ref = by_time.begin()->second;
+  for (const auto& [t, p] : by_time) {
+    h.end = hole_area(p, ref, lo, hi);
+    if (h.end > h.peak) h.peak = h.end, h.t_peak = t;
+  }
+  return h;
+}
+
 }  // namespace scour::testing

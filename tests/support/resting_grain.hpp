@@ -6,7 +6,6 @@
 #include "run_scour.hpp"
 #include "settling.hpp"
 
-#include "scour/coupling/grain_forces.hpp"
 #include "scour/coupling/simulation.hpp"
 #include "scour/scene/build.hpp"
 #include "scour/scene/case.hpp"

@@ -155,7 +155,7 @@ TEST(validation_grain_forces, grain_resting_on_the_floor_is_carried_with_its_sub
   // noise in this MPS (tens of Pa between runs) is of the size of the submerged weight over
   // three particles, so it is compared as the mean of the members.
   constexpr int kMembers = 6;
-  const double submerged = (2650.0 - kRho) * kVol * kG;
+  const double submerged = resting_grain_submerged_weight();
   auto stats = [](const std::vector<double>& v) { return std::make_pair(sample_mean(v), std::sqrt(sample_variance(v))); };
   std::vector<double> none_rms, none_window, none_floor;
   for (int seed = 1; seed <= kMembers; ++seed) {

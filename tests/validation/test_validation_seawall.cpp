@@ -187,25 +187,18 @@ TEST(validation_seawall, dem_refills_the_hole_after_its_peak_with_grains_that_le
                              " --threads 1 --quiet --set sediment.mode=dem --set case.seed=1 --set particles.jitter=0.01 --out " +
                              out.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  const fs::path& dir = out;
-  const Series s = read_series(dir / "series.csv");
+  const Series s = read_series(out / "series.csv");
   ASSERT_GT(s.rows(), 100u);
   EXPECT_NEAR(s["time"].back(), 10.0, 1e-6);
   const double peak_depth = *std::max_element(s["scour_depth_max"].begin(), s["scour_depth_max"].end());
   EXPECT_GE(peak_depth, 2 * kL0) << "a hole at least two grains deep must form before it can refill";
   // The hole's area below the initial sand surface: its peak and its end.
-  const auto by_time = profiles(dir / "bed.csv", true);
-  ASSERT_GT(by_time.size(), 50u);
-  const auto& ref = by_time.begin()->second;
-  double peak = 0, end = 0, t_peak = 0;
-  for (const auto& [t, p] : by_time) {
-    end = hole_area(p, ref, kLo, kHi);
-    if (end > peak) peak = end, t_peak = t;
-  }
-  ASSERT_GT(peak, 0.0);
-  const double refill = (peak - end) / peak;
+  const HoleRefill hole = hole_refill(out / "bed.csv", kLo, kHi);
+  ASSERT_GT(hole.times, 50u);
+  ASSERT_GT(hole.peak, 0.0);
+  const double refill = hole.refill();
   // Rejoins: how far each grain was from where it left the bed when it rejoined.
-  std::ifstream f(dir / "rejoined.csv");
+  std::ifstream f(out / "rejoined.csv");
   std::string line;
   std::getline(f, line);
   EXPECT_EQ(line, "id,x_from,z_from,x_to,z_to,distance,moving_time");
@@ -219,7 +212,7 @@ TEST(validation_seawall, dem_refills_the_hole_after_its_peak_with_grains_that_le
   }
   std::printf("dem, 10 mm, seed 1: D_s peak %.3f m, end %.3f m; hole area peak %.5f m2 (t = %.2f s), end %.5f m2, "
               "refill %.2f; %d rejoins, %d of them a diameter or more from their pick\n",
-              peak_depth, s["scour_depth_max"].back(), peak, t_peak, end, refill, rejoins, far);
+              peak_depth, s["scour_depth_max"].back(), hole.peak, hole.t_peak, hole.end, refill, rejoins, far);
   EXPECT_GE(refill, 0.1) << "grains that settle back refill a tenth of the hole's area after its peak";
   ASSERT_GT(rejoins, 20) << "grains rejoin the bed";
   // 72-83 % over seeds 1-8 (mean 77 %, sd 4 %); 39-54 % with the 1 s fallback.

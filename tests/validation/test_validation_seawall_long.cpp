@@ -38,15 +38,12 @@ Refill refills(const std::string& mode) {
   Refill f;
   if (run.code != 0) return f;
   for (int m = 1; m <= kMembers; ++m) {
-    const auto by_time = profiles(member_dir(out, m) / "bed.csv", true);
-    EXPECT_GT(by_time.size(), 50u) << mode << " member " << m;
-    if (by_time.size() <= 50u) return f;
-    const auto& ref = by_time.begin()->second;
-    double peak = 0, end = 0;
-    for (const auto& [t, p] : by_time) peak = std::max(peak, end = hole_area(p, ref, kLo, kHi));
-    EXPECT_GT(peak, 0.0) << mode << " member " << m << ": no hole";
-    f.r.push_back(peak > 0 ? (peak - end) / peak : 0.0);
-    std::printf("%s member %d: hole area peak %.5f m2, end %.5f m2, refill %.2f\n", mode.c_str(), m, peak, end, f.r.back());
+    const HoleRefill hole = hole_refill(member_dir(out, m) / "bed.csv", kLo, kHi);
+    EXPECT_GT(hole.times, 50u) << mode << " member " << m;
+    if (hole.times <= 50u) return f;
+    EXPECT_GT(hole.peak, 0.0) << mode << " member " << m << ": no hole";
+    f.r.push_back(hole.refill());
+    std::printf("%s member %d: hole area peak %.5f m2, end %.5f m2, refill %.2f\n", mode.c_str(), m, hole.peak, hole.end, f.r.back());
   }
   f.mean = sample_mean(f.r);
   f.sd = std::sqrt(sample_variance(f.r));

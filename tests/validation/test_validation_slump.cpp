@@ -139,7 +139,7 @@ TEST(validation_slump, sixty_degree_flanks_slump_in_both_modes) {
 }
 
 // Eight seeded members (seeds 1..8, jitter 0.01 l0, as `scour ensemble` makes them) of the
-// 60 degree hole in dem mode to 3 s with the extra keys `sets`: both flanks of each member's
+// 60 degree hole in dem mode to 3 s with the case's defaults: both flanks of each member's
 // final sand surface, and each member's releases after 2 s. Asserts what holds for any rule:
 // still water picks nothing, particles are conserved, the check releases the flanks and the
 // tank's ends never move.
@@ -149,11 +149,11 @@ struct DemMembers {
   double mean = 0, sd = 0;
   int within = 0;                   // flanks within 5 deg of repose
 };
-DemMembers dem_members(const std::string& name, const std::string& sets) {
+DemMembers dem_members(const std::string& name) {
   constexpr int kMembers = 8;
   const fs::path out = scratch(name);
   const Result r = run_scour("ensemble " + case_file("slumping_hole.toml").string() + " -n " + std::to_string(kMembers) +
-                             " --jobs 2 --threads 1 --quiet --set time.end=3" + sets + " --out " + out.string());
+                             " --jobs 2 --threads 1 --quiet --set time.end=3 --out " + out.string());
   EXPECT_EQ(r.code, 0) << r.output;
   DemMembers d;
   if (r.code != 0) return d;
@@ -185,9 +185,9 @@ DemMembers dem_members(const std::string& name, const std::string& sets) {
   d.mean = sample_mean(d.flanks);
   d.sd = std::sqrt(sample_variance(d.flanks));
   d.within = static_cast<int>(std::count_if(d.flanks.begin(), d.flanks.end(), [](double a) { return std::abs(a - kRepose) <= 5.0; }));
-  std::printf("dem%s, %d members at 3 s: flanks mean %.1f deg, sd %.1f deg, %d of %zu within 5 deg of repose (%.0f deg); "
+  std::printf("dem, %d members at 3 s: flanks mean %.1f deg, sd %.1f deg, %d of %zu within 5 deg of repose (%.0f deg); "
               "releases after 2 s %.0f-%.0f a member\n",
-              sets.c_str(), kMembers, d.mean, d.sd, d.within, d.flanks.size(), kRepose,
+              kMembers, d.mean, d.sd, d.within, d.flanks.size(), kRepose,
               *std::min_element(d.late.begin(), d.late.end()), *std::max_element(d.late.begin(), d.late.end()));
   return d;
 }
@@ -202,7 +202,7 @@ TEST(validation_slump, sixty_degree_flanks_in_dem_mode_relax_to_repose_and_rest_
   // 9 deg about 38 deg and the releases go on at 14-25 a second; with the wedge and the
   // fallback the flanks are as near repose but the releases go on at 7-16 a member after 2 s
   // (docs/validation.md "Slopes that slump").
-  const DemMembers d = dem_members("slump_dem_members", "");
+  const DemMembers d = dem_members("slump_dem_members");
   ASSERT_EQ(d.flanks.size(), 16u);
   for (double n : d.late) EXPECT_LE(n, 3.0) << "the hole keeps slumping after 2 s";
   EXPECT_NEAR(d.mean, kRepose, 5.0);
